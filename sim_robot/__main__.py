@@ -1,0 +1,3 @@
+from sim_robot.cli import main
+
+raise SystemExit(main())
