@@ -1,0 +1,80 @@
+"""Robot API v1: the wire contract between the console and any robot, real or simulated.
+
+Only pydantic and the standard library; see ``docs/robot-api.md`` for the
+protocol and ``robot_api/schema/`` for the JSON Schema of every message.
+"""
+
+from robot_api.acks import Ack, AckStatus
+from robot_api.commands import (
+    SPEED_LIMIT_MPS,
+    Command,
+    CommandType,
+    EStop,
+    Heartbeat,
+    MotionParams,
+    Pause,
+    ResetEStop,
+    Resume,
+    RouteRef,
+    SetParams,
+    StartSession,
+    Stop,
+    parse_command,
+)
+from robot_api.common import Mode
+from robot_api.errors import CLOSE_BAD_MESSAGE, CLOSE_TOO_LARGE, CLOSE_UNAUTHORIZED, ErrorBody
+from robot_api.events import Event, EventKind, Severity
+from robot_api.records import UNITS, InspectionRecord, MeasurementKind
+from robot_api.stream import (
+    DURABLE_KINDS,
+    Envelope,
+    EventEnvelope,
+    RecordEnvelope,
+    RobotInfo,
+    StreamAck,
+    TelemetryEnvelope,
+    parse_envelope,
+)
+from robot_api.telemetry import Telemetry
+from robot_api.version import API_VERSION, PATH_PREFIX
+
+__all__ = [
+    "API_VERSION",
+    "CLOSE_BAD_MESSAGE",
+    "CLOSE_TOO_LARGE",
+    "CLOSE_UNAUTHORIZED",
+    "DURABLE_KINDS",
+    "PATH_PREFIX",
+    "SPEED_LIMIT_MPS",
+    "UNITS",
+    "Ack",
+    "AckStatus",
+    "Command",
+    "CommandType",
+    "EStop",
+    "Envelope",
+    "ErrorBody",
+    "Event",
+    "EventEnvelope",
+    "EventKind",
+    "Heartbeat",
+    "InspectionRecord",
+    "MeasurementKind",
+    "Mode",
+    "MotionParams",
+    "Pause",
+    "RecordEnvelope",
+    "ResetEStop",
+    "Resume",
+    "RobotInfo",
+    "RouteRef",
+    "SetParams",
+    "Severity",
+    "StartSession",
+    "Stop",
+    "StreamAck",
+    "Telemetry",
+    "TelemetryEnvelope",
+    "parse_command",
+    "parse_envelope",
+]

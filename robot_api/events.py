@@ -1,0 +1,44 @@
+"""Things that happened (stream kind ``event``): durable, replayed until acked."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from typing import Annotated, Any, Literal
+
+from pydantic import Field
+
+from robot_api.common import Identifier, WireModel
+
+__all__ = ["Event", "EventKind", "Severity"]
+
+Severity = Literal["info", "warning", "alarm", "fault"]
+
+
+class EventKind(StrEnum):
+    """What kind of thing happened; ``data`` holds its details."""
+
+    SESSION_STARTED = "session_started"
+    SESSION_ENDED = "session_ended"
+    MODE_CHANGED = "mode_changed"
+    """data: from, to, cause."""
+    CROSSING_ATTEMPT = "crossing_attempt"
+    """data: joint chainage_m, attempt."""
+    CROSSING_RESULT = "crossing_result"
+    """data: success, end_speed_mps, attempt, retries."""
+    ALARM = "alarm"
+    FAULT = "fault"
+    ESTOP = "estop"
+    ESTOP_RESET = "estop_reset"
+    SAFETY_HOLD = "safety_hold"
+    """data: cause (heartbeat_lost, uwb_lost, ...), active (bool)."""
+    SOLVER_FALLBACK = "solver_fallback"
+    """The MPC solve failed; data: status, fallback."""
+    PARAMS_CHANGED = "params_changed"
+
+
+class Event(WireModel):
+    session_id: Identifier | None
+    event: EventKind
+    severity: Severity = "info"
+    message: Annotated[str, Field(max_length=500)] = ""
+    data: dict[str, Any] = Field(default_factory=dict)

@@ -1,0 +1,38 @@
+"""Live status frames (stream kind ``telemetry``): sent at 10 Hz or more, never replayed."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import Field
+
+from robot_api.common import FiniteFloat, Identifier, Mode, WireModel
+
+__all__ = ["Telemetry"]
+
+
+class Telemetry(WireModel):
+    """What the operator watches: where the robot is, how fast, in which mode, how far behind."""
+
+    session_id: Identifier | None
+    mode: Mode
+    chainage_m: FiniteFloat
+    """Robot position along the route (odometry, from the start chainage)."""
+    speed_mps: FiniteFloat
+    """Measured speed along the rail (wheel odometry)."""
+    speed_cmd_mps: FiniteFloat
+    """Speed set-point the motion stack commands."""
+    range_m: FiniteFloat | None
+    """UWB range to the leader; ``None`` while the range is lost."""
+    control_distance_m: FiniteFloat | None
+    """Estimated longitudinal control distance x to the leader."""
+    control_distance_target_m: FiniteFloat
+    """Target control distance x_p."""
+    motor_current_a: FiniteFloat
+    battery_soc: Annotated[float, Field(ge=0.0, le=1.0)]
+    posts_counted: Annotated[int, Field(ge=0)] = 0
+    estop_latched: bool = False
+    hold_cause: str | None = None
+    """Why the robot holds (``heartbeat_lost``, ``uwb_lost``, ...), if it does."""
+    leader_chainage_m: FiniteFloat | None = None
+    """Simulated robots only: the leader's position, for the 3D view."""
