@@ -1,0 +1,53 @@
+# The two commands of the README: `make demo` and `make test`. Everything else is a step of those.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed-$(shell sha1sum pyproject.toml | cut -c1-12)
+
+.PHONY: demo test install frontend chromium postgres lint bench schema clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -e '.[dev]'
+	rm -f $(VENV)/.installed-*; touch $@
+
+frontend: frontend/dist/index.html
+
+frontend/dist/index.html: $(shell find frontend -path frontend/node_modules -prune -o -path frontend/dist -prune -o -type f -print 2>/dev/null) robot_api/schema/*.json
+	cd frontend && npm ci --no-audit --no-fund && npm run build
+
+# Debian's Chromium for the browser tests; never a browser download.
+chromium:
+	@command -v chromium >/dev/null || { apt-get update -qq && apt-get install -y -qq chromium; }
+
+# The machines run PostgreSQL on 127.0.0.1:5432; start it if it is down.
+postgres:
+	@pg_isready -q -h 127.0.0.1 -p 5432 || { \
+	  command -v pg_ctlcluster >/dev/null && pg_ctlcluster --skip-systemctl-redirect $$(ls /etc/postgresql) main start; \
+	  for i in $$(seq 30); do pg_isready -q -h 127.0.0.1 -p 5432 && break; sleep 1; done; }
+
+demo: install frontend
+	$(PY) scripts/demo.py
+
+test: install frontend chromium postgres
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/pytest
+
+lint: install
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/lint-imports
+
+bench: install
+	$(VENV)/bin/pip install -q -e '.[dev,bench]'
+	$(PY) -m bench --all
+
+schema: install
+	$(PY) -m robot_api.schema_export
+
+clean:
+	rm -rf $(VENV) frontend/node_modules frontend/dist var

@@ -1,0 +1,42 @@
+# The field session in containers: PostgreSQL archive, one simulated robot, the console.
+# Secrets come from the environment (an .env file beside this one), never from the repo:
+#   ROBOT_TOKEN=...  OPERATOR_TOKEN=...
+services:
+  postgres:
+    image: postgres:15
+    environment:
+      POSTGRES_DB: guardrail
+      POSTGRES_HOST_AUTH_METHOD: trust
+    volumes: [archive:/var/lib/postgresql/data]
+    healthcheck:
+      test: ["CMD", "pg_isready", "-U", "postgres"]
+      interval: 2s
+      retries: 30
+
+  robot:
+    build: .
+    command: python -m sim_robot serve --host 0.0.0.0 --port 8100 --robot-id R1 --scenario demo --outbox /data/R1.outbox.sqlite
+    environment:
+      SIM_ROBOT_TOKEN: ${ROBOT_TOKEN:?set ROBOT_TOKEN}
+      SIM_ROBOT_ENV: production
+    volumes: [outbox:/data]
+    ports: ["8100:8100"]
+
+  backend:
+    build: .
+    command: python -m backend serve --host 0.0.0.0 --port 8000
+    depends_on:
+      postgres: {condition: service_healthy}
+      robot: {condition: service_started}
+    environment:
+      GUARDRAIL_ENV: production
+      GUARDRAIL_DATABASE_URL: postgresql+psycopg://postgres@postgres:5432/guardrail
+      GUARDRAIL_OPERATOR_TOKEN: ${OPERATOR_TOKEN:?set OPERATOR_TOKEN}
+      GUARDRAIL_ROBOTS: '[{"robot_id": "R1", "url": "http://robot:8100", "token": "${ROBOT_TOKEN}"}]'
+      GUARDRAIL_VISER_HOST: 0.0.0.0
+      GUARDRAIL_VISER_PUBLIC_URL: http://localhost:8080
+    ports: ["8000:8000", "8080:8080"]
+
+volumes:
+  archive:
+  outbox:
