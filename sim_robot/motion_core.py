@@ -1,0 +1,94 @@
+"""The small interface between the robot runtime and whatever moves the robot.
+
+The runtime (:mod:`sim_robot.runtime`) owns everything the robot API promises:
+sessions, the e-stop and fault latches, pauses and safety holds. Each control
+tick it tells the core only how far motion is allowed (:class:`Gate`); the
+core steps the plant and motion stack by one tick and reports what happened.
+Keeping the boundary this small is what lets the runtime, its tests and the
+server stay unchanged while the core behind them is swapped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Protocol
+
+from robot_api import Event, InspectionRecord, Mode, MotionParams
+
+__all__ = ["CoreRefusal", "CoreStatus", "CoreTick", "Gate", "MotionCore"]
+
+
+class CoreRefusal(ValueError):
+    """The core cannot do what was asked (unknown scenario, parameter it rejects)."""
+
+
+class Gate(Enum):
+    """How far the runtime lets the motion stack move the robot this tick."""
+
+    RUN = "run"
+    """Track the leader under the motion stack's own supervisor."""
+    HOLD = "hold"
+    """Brake to standstill and hold with the brake (pause, safety hold, stop)."""
+    CUT = "cut"
+    """Cut motor torque at once and apply the brake (e-stop, motor fault)."""
+
+
+@dataclass(frozen=True, slots=True)
+class CoreStatus:
+    """The robot as the core sees it after the last tick (SI units)."""
+
+    t_s: float
+    mode: Mode
+    """The motion stack's own mode (idle, tracking, obstacle_crossing, ...)."""
+    chainage_m: float
+    speed_mps: float
+    speed_cmd_mps: float
+    torque_enabled: bool
+    range_m: float | None
+    """UWB range; ``None`` while no valid reading arrives."""
+    control_distance_m: float | None
+    control_distance_target_m: float
+    motor_current_a: float
+    overcurrent: bool
+    """The motor drivers' overcurrent protection tripped this tick."""
+    battery_soc: float
+    posts_counted: int
+    leader_chainage_m: float | None = None
+
+
+@dataclass(slots=True)
+class CoreTick:
+    """What one tick produced: events of the motion stack, inspection records."""
+
+    events: list[Event] = field(default_factory=list)
+    records: list[InspectionRecord] = field(default_factory=list)
+
+
+class MotionCore(Protocol):
+    """Plant (or real drives) plus motion stack, advanced one control tick at a time."""
+
+    tick_s: float
+    """Simulated seconds per control tick."""
+
+    def begin(self, session_id: str, scenario: str | None, params: MotionParams | None) -> None:
+        """Open a session at standstill; raise :class:`CoreRefusal` if it cannot."""
+        ...
+
+    def end(self) -> None:
+        """Close the session (the runtime calls it at standstill)."""
+        ...
+
+    def set_params(self, params: MotionParams) -> None:
+        """Apply the given motion parameters; raise :class:`CoreRefusal` if it cannot."""
+        ...
+
+    def step(self, gate: Gate) -> CoreTick:
+        """Advance by :attr:`tick_s` within ``gate``."""
+        ...
+
+    def status(self) -> CoreStatus: ...
+
+    def inject_fault(self, fault: str, duration_s: float) -> None:
+        """Simulated robots only: make a sensor or drive misbehave for ``duration_s``."""
+        ...

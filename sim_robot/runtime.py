@@ -1,0 +1,453 @@
+"""The robot runtime: commands, latches, safety holds and the control tick, on one clock.
+
+:class:`RobotRuntime` is the robot as the API sees it. It answers every command
+with an ack (accepted, or refused with a reason), owns the session, the e-stop
+and motor-fault latches, pauses and safety holds, and each control tick lets
+the :class:`~sim_robot.motion_core.MotionCore` move only as far as they allow.
+Events and records go to the outbox through the stream hub before anyone sees
+them; telemetry is live only.
+
+:class:`RuntimeLoop` runs it on a thread: control ticks paced by the clock,
+telemetry at its own rate, and commands executed between ticks the moment they
+arrive, so an e-stop takes effect on the very next tick.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import queue
+import threading
+from collections.abc import Callable
+from datetime import datetime
+from typing import TypeVar
+
+from robot_api import (
+    Ack,
+    Command,
+    Event,
+    EventKind,
+    InspectionRecord,
+    Mode,
+    MotionParams,
+    Severity,
+    Telemetry,
+    TelemetryEnvelope,
+)
+from sim_robot.clock import Clock
+from sim_robot.motion_core import CoreRefusal, CoreStatus, Gate, MotionCore
+from sim_robot.safety import (
+    HEARTBEAT_LOST,
+    MOTOR_OVERCURRENT,
+    UWB_LOST,
+    HeartbeatWatchdog,
+    SafetyLimits,
+    UwbWatchdog,
+)
+from sim_robot.stream_hub import StreamHub
+
+__all__ = ["STANDSTILL_MPS", "RobotRuntime", "RuntimeLoop"]
+
+STANDSTILL_MPS = 1e-3
+"""Below this measured speed the robot counts as standing still."""
+
+T = TypeVar("T")
+
+
+class RobotRuntime:
+    """One robot: command semantics, latches and watchdogs around a motion core."""
+
+    def __init__(
+        self,
+        core: MotionCore,
+        hub: StreamHub,
+        clock: Clock,
+        *,
+        robot_id: str,
+        boot_id: str,
+        limits: SafetyLimits | None = None,
+        telemetry_hz: float = 10.0,
+    ) -> None:
+        self.core = core
+        self.hub = hub
+        self.clock = clock
+        self.robot_id = robot_id
+        self.boot_id = boot_id
+        limits = limits or SafetyLimits()
+        self.heartbeat = HeartbeatWatchdog(limits.heartbeat_timeout_s)
+        self.uwb = UwbWatchdog(limits.uwb_lost_timeout_s)
+        self.telemetry_hz = telemetry_hz
+        self.session_id: str | None = None
+        self.paused = False
+        self.stopping = False
+        self.estop_latched = False
+        self.fault: str | None = None
+        self.holds: list[str] = []
+        """Active safety holds, in the order they began."""
+        self.ticks = 0
+        self._status: CoreStatus = core.status()
+        self._pending: list[tuple[datetime, Event | InspectionRecord]] = []
+        self._mode = self.mode
+        self._cause = "boot"
+
+    # -- state as reported --------------------------------------------------------
+
+    @property
+    def mode(self) -> Mode:
+        if self.estop_latched:
+            return Mode.ESTOP
+        if self.fault is not None:
+            return Mode.FAULT
+        if self.holds:
+            return Mode.SAFETY_HOLD
+        if self.session_id is None:
+            return Mode.IDLE
+        if self.paused or self.stopping:
+            return Mode.PAUSED
+        return self._status.mode
+
+    @property
+    def hold_cause(self) -> str | None:
+        if self.estop_latched:
+            return "estop"
+        if self.fault is not None:
+            return self.fault
+        if self.holds:
+            return self.holds[0]
+        if self.session_id is not None and self.stopping:
+            return "stopping"
+        if self.session_id is not None and self.paused:
+            return "paused"
+        return None
+
+    @property
+    def gate(self) -> Gate:
+        if self.estop_latched or self.fault is not None:
+            return Gate.CUT
+        if self.session_id is None or self.paused or self.stopping or self.holds:
+            return Gate.HOLD
+        return Gate.RUN
+
+    @property
+    def status(self) -> CoreStatus:
+        return self._status
+
+    def telemetry(self) -> TelemetryEnvelope:
+        s = self._status
+        return TelemetryEnvelope(
+            seq=0,
+            boot_id=self.boot_id,
+            robot_id=self.robot_id,
+            t=self.clock.utc_now(),
+            payload=Telemetry(
+                session_id=self.session_id,
+                mode=self.mode,
+                chainage_m=s.chainage_m,
+                speed_mps=s.speed_mps,
+                speed_cmd_mps=s.speed_cmd_mps,
+                range_m=s.range_m,
+                control_distance_m=s.control_distance_m,
+                control_distance_target_m=s.control_distance_target_m,
+                motor_current_a=s.motor_current_a,
+                battery_soc=s.battery_soc,
+                posts_counted=s.posts_counted,
+                estop_latched=self.estop_latched,
+                hold_cause=self.hold_cause,
+                leader_chainage_m=s.leader_chainage_m,
+            ),
+        )
+
+    # -- commands -----------------------------------------------------------------
+
+    def handle(self, command: Command) -> Ack:
+        """Execute one command (once per command id) and answer it."""
+        first = self.hub.outbox.recall_ack(command.command_id)
+        if first is not None:
+            return first.model_copy(update={"duplicate": True})
+        self.heartbeat.beat(self.clock.link_s())
+        self._cause = command.type
+        reason = getattr(self, f"_on_{command.type}")(command)
+        self._note_mode()
+        self._flush()
+        ack = Ack(
+            command_id=command.command_id,
+            type=command.type,
+            status="accepted" if reason is None else "refused",
+            reason=None if reason is None else f"{command.type} refused: {reason}",
+            robot_id=self.robot_id,
+            boot_id=self.boot_id,
+            t=self.clock.utc_now(),
+        )
+        self.hub.outbox.remember_ack(ack)
+        return ack
+
+    def _latch_refusal(self) -> str | None:
+        if self.estop_latched:
+            return "e-stop is latched; reset_estop first"
+        if self.fault is not None:
+            return f"motor fault ({self.fault}) is latched; reset_estop at standstill first"
+        return None
+
+    def _on_start_session(self, command) -> str | None:
+        if (latched := self._latch_refusal()) is not None:
+            return latched
+        if self.session_id is not None:
+            return f"session {self.session_id} is active; stop it first"
+        try:
+            self.core.begin(command.session_id, command.scenario, command.params)
+        except CoreRefusal as exc:
+            return str(exc)
+        if command.params is not None and command.params.telemetry_hz is not None:
+            self.telemetry_hz = command.params.telemetry_hz
+        self.session_id = command.session_id
+        self.paused = self.stopping = False
+        self._event(
+            EventKind.SESSION_STARTED,
+            f"session {command.session_id} started",
+            data=command.model_dump(
+                mode="json", include={"scenario", "route", "params", "standard_profile"}
+            ),
+        )
+        return None
+
+    def _on_pause(self, command) -> str | None:
+        if self.session_id is None:
+            return "no session is active"
+        self.paused = True
+        return None
+
+    def _on_resume(self, command) -> str | None:
+        if (latched := self._latch_refusal()) is not None:
+            return latched
+        if self.session_id is None:
+            return "no session is active"
+        if self.stopping:
+            return f"session {self.session_id} is stopping"
+        if UWB_LOST in self.holds:
+            return "the UWB range to the leader is lost; the robot holds until it is back"
+        self.paused = False
+        self._release(HEARTBEAT_LOST)
+        return None
+
+    def _on_stop(self, command) -> str | None:
+        if self.session_id is None:
+            return "no session is active"
+        self.stopping = True
+        return None
+
+    def _on_estop(self, command) -> str | None:
+        if not self.estop_latched:
+            self.estop_latched = True
+            self._event(
+                EventKind.ESTOP,
+                command.reason or "emergency stop",
+                severity="alarm",
+                data={"reason": command.reason, "speed_mps": self._status.speed_mps},
+            )
+        if self.session_id is not None:
+            self.paused = True
+        return None
+
+    def _on_reset_estop(self, command) -> str | None:
+        if not self.estop_latched and self.fault is None:
+            return "nothing is latched"
+        if abs(self._status.speed_mps) > STANDSTILL_MPS:
+            return (
+                f"the robot is still moving ({self._status.speed_mps:.3f} m/s); wait for standstill"
+            )
+        released = ["estop"] if self.estop_latched else []
+        released += [self.fault] if self.fault is not None else []
+        self.estop_latched = False
+        self.fault = None
+        if self.session_id is not None:
+            self.paused = True
+        self._event(
+            EventKind.ESTOP_RESET,
+            "latch released; motion waits for resume",
+            data={"released": released},
+        )
+        return None
+
+    def _on_set_params(self, command) -> str | None:
+        params: MotionParams = command.params
+        try:
+            self.core.set_params(params)
+        except CoreRefusal as exc:
+            return str(exc)
+        if params.telemetry_hz is not None:
+            self.telemetry_hz = params.telemetry_hz
+        self._event(
+            EventKind.PARAMS_CHANGED,
+            "parameters changed",
+            data=params.model_dump(mode="json", exclude_none=True),
+        )
+        return None
+
+    def _on_heartbeat(self, command) -> str | None:
+        return None
+
+    # -- sim-only -----------------------------------------------------------------
+
+    def inject_fault(self, fault: str, duration_s: float) -> None:
+        """Simulated robots only: pass a fault to the core (raises CoreRefusal)."""
+        self.core.inject_fault(fault, duration_s)
+
+    # -- the control tick -----------------------------------------------------------
+
+    def tick(self) -> None:
+        """One control tick: step the core within the gate, then run the watchdogs."""
+        out = self.core.step(self.gate)
+        self.ticks += 1
+        self._status = s = self.core.status()
+        t = self.clock.utc_now()
+        self._pending.extend((t, e) for e in out.events)
+        self._pending.extend((t, r) for r in out.records)
+        if s.overcurrent and self.fault is None:
+            self.fault = MOTOR_OVERCURRENT
+            self._cause = MOTOR_OVERCURRENT
+            if self.session_id is not None:
+                self.paused = True
+            self._event(
+                EventKind.FAULT,
+                "motor overcurrent: torque cut",
+                severity="fault",
+                data={"cause": MOTOR_OVERCURRENT, "motor_current_a": s.motor_current_a},
+            )
+        uwb_lost = self.uwb.observe(s.t_s, s.range_m is not None)
+        if self.session_id is not None and not self.stopping:
+            if self.heartbeat.expired(self.clock.link_s()):
+                self._hold(HEARTBEAT_LOST, "no heartbeat from the console: braking to hold")
+            if uwb_lost:
+                self._hold(UWB_LOST, "UWB range lost: braking to hold until it is back")
+        if not uwb_lost:
+            self._release(UWB_LOST)
+        if self.stopping and abs(s.speed_mps) <= STANDSTILL_MPS:
+            self._end_session()
+        self._note_mode()
+        self._flush()
+
+    def _end_session(self) -> None:
+        for cause in list(self.holds):
+            self._release(cause)
+        self.core.end()
+        self._cause = "stop"
+        self._event(EventKind.SESSION_ENDED, f"session {self.session_id} ended")
+        self.session_id = None
+        self.paused = self.stopping = False
+
+    def _hold(self, cause: str, message: str) -> None:
+        if cause in self.holds:
+            return
+        self.holds.append(cause)
+        self._cause = cause
+        self._event(
+            EventKind.SAFETY_HOLD, message, severity="alarm", data={"cause": cause, "active": True}
+        )
+
+    def _release(self, cause: str) -> None:
+        if cause not in self.holds:
+            return
+        self.holds.remove(cause)
+        self._cause = f"{cause}_cleared"
+        self._event(
+            EventKind.SAFETY_HOLD, f"{cause} cleared", data={"cause": cause, "active": False}
+        )
+
+    # -- events ---------------------------------------------------------------------
+
+    def _event(
+        self,
+        kind: EventKind,
+        message: str,
+        *,
+        severity: Severity = "info",
+        data: dict | None = None,
+    ) -> None:
+        event = Event(
+            session_id=self.session_id,
+            event=kind,
+            severity=severity,
+            message=message,
+            data=data or {},
+        )
+        self._pending.append((self.clock.utc_now(), event))
+
+    def _note_mode(self) -> None:
+        mode = self.mode
+        if mode != self._mode:
+            self._event(
+                EventKind.MODE_CHANGED,
+                f"{self._mode.value} -> {mode.value}",
+                data={"from": self._mode.value, "to": mode.value, "cause": self._cause},
+            )
+            self._mode = mode
+
+    def _flush(self) -> None:
+        if self._pending:
+            self.hub.publish_durable(self._pending)
+            self._pending = []
+
+
+class RuntimeLoop:
+    """Runs a :class:`RobotRuntime` on its own thread, paced by the runtime's clock."""
+
+    def __init__(self, runtime: RobotRuntime, on_error: Callable[[BaseException], None]) -> None:
+        self.runtime = runtime
+        self._on_error = on_error
+        self._inbox: queue.SimpleQueue = queue.SimpleQueue()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="robot-runtime", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def stop(self, timeout_s: float = 5.0) -> None:
+        self._stop.set()
+        self._inbox.put(None)
+        self._thread.join(timeout_s)
+
+    def call(self, fn: Callable[[RobotRuntime], T]) -> concurrent.futures.Future[T]:
+        """Run ``fn(runtime)`` on the control thread before the next tick."""
+        future: concurrent.futures.Future[T] = concurrent.futures.Future()
+        self._inbox.put((fn, future))
+        return future
+
+    def _run(self) -> None:
+        rt, clock = self.runtime, self.runtime.clock
+        next_tick_s = clock.sim_s() + rt.core.tick_s
+        next_frame_s = clock.link_s()
+        try:
+            while not self._stop.is_set():
+                tick_in = clock.wall_delay_s(next_tick_s)
+                frame_in = max(0.0, next_frame_s - clock.link_s())
+                timeout = frame_in if tick_in is None else min(tick_in, frame_in)
+                try:
+                    item = (
+                        self._inbox.get(timeout=timeout)
+                        if timeout > 0
+                        else self._inbox.get_nowait()
+                    )
+                except queue.Empty:
+                    item = None
+                if item is not None:
+                    self._execute(*item)
+                    continue
+                if clock.wall_delay_s(next_tick_s) == 0.0:
+                    rt.tick()
+                    next_tick_s += rt.core.tick_s
+                now = clock.link_s()
+                if now >= next_frame_s:
+                    rt.hub.publish_live(rt.telemetry().model_dump_json())
+                    next_frame_s = max(next_frame_s + 1.0 / rt.telemetry_hz, now)
+        except BaseException as exc:  # the loop must never die silently
+            self._on_error(exc)
+            raise
+
+    def _execute(
+        self, fn: Callable[[RobotRuntime], T], future: concurrent.futures.Future[T]
+    ) -> None:
+        if not future.set_running_or_notify_cancel():
+            return
+        try:
+            future.set_result(fn(self.runtime))
+        except Exception as exc:
+            future.set_exception(exc)

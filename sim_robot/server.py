@@ -1,0 +1,343 @@
+"""The robot API v1 server of the simulated robot (FastAPI app factory).
+
+Speaks exactly what ``docs/robot-api.md`` asks of any robot: bearer auth on
+every endpoint and the stream, one ack per command, errors as
+:class:`robot_api.ErrorBody` with a 4xx, and the durable stream with replay.
+Under ``/v1/sim/`` it adds what only a simulator can offer (fault injection,
+the clock); a real robot does not have those.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hmac
+import json
+import logging
+import uuid
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from dataclasses import dataclass
+from typing import Annotated, Literal
+
+from fastapi import Depends, FastAPI, Request, WebSocket
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.websockets import WebSocketDisconnect
+
+from robot_api import (
+    CLOSE_BAD_MESSAGE,
+    CLOSE_TOO_LARGE,
+    CLOSE_UNAUTHORIZED,
+    PATH_PREFIX,
+    ErrorBody,
+    RobotInfo,
+    StreamAck,
+    parse_command,
+)
+from sim_robot.clock import ClockError, ScaledClock
+from sim_robot.motion_core import CoreRefusal, MotionCore
+from sim_robot.outbox import Outbox
+from sim_robot.runtime import RobotRuntime, RuntimeLoop
+from sim_robot.safety import SafetyLimits
+from sim_robot.settings import RobotSettings
+from sim_robot.stream_hub import CLOSED, StreamHub, Subscriber
+
+__all__ = [
+    "COMMAND_MAX_BYTES",
+    "FIRMWARE",
+    "STREAM_FRAME_MAX_BYTES",
+    "ApiError",
+    "RobotNode",
+    "create_app",
+]
+
+COMMAND_MAX_BYTES = 16 * 1024
+STREAM_FRAME_MAX_BYTES = 64 * 1024
+FIRMWARE = "sim_robot 0.1.0"
+CLOSE_REPLACED = 1000
+CLOSE_LAGGING = 1013
+ACK_TIMEOUT_S = 5.0
+
+log = logging.getLogger("sim_robot.server")
+
+
+class ApiError(Exception):
+    """An error answer: HTTP status plus the contract's error body."""
+
+    def __init__(self, status: int, error: str, detail: str) -> None:
+        super().__init__(detail)
+        self.status = status
+        self.body = ErrorBody(error=error, detail=detail)
+
+
+@dataclass
+class RobotNode:
+    """Everything one robot process runs: outbox, hub, runtime, its loop and clock."""
+
+    settings: RobotSettings
+    clock: ScaledClock
+    outbox: Outbox
+    hub: StreamHub
+    runtime: RobotRuntime
+    loop: RuntimeLoop
+
+    @classmethod
+    def assemble(
+        cls, settings: RobotSettings, core: MotionCore, *, clock: ScaledClock | None = None
+    ) -> RobotNode:
+        clock = clock or ScaledClock(settings.speed)
+        boot_id = uuid.uuid4().hex
+        outbox = Outbox(settings.outbox_path, robot_id=settings.robot_id)
+        outbox.start_boot(boot_id, clock.utc_now())
+        hub = StreamHub(outbox)
+        limits = SafetyLimits(settings.heartbeat_timeout_s, settings.uwb_lost_timeout_s)
+        runtime = RobotRuntime(
+            core,
+            hub,
+            clock,
+            robot_id=settings.robot_id,
+            boot_id=boot_id,
+            limits=limits,
+            telemetry_hz=settings.telemetry_hz,
+        )
+        loop = RuntimeLoop(runtime, on_error=lambda exc: log.exception("runtime loop died"))
+        return cls(settings, clock, outbox, hub, runtime, loop)
+
+    @property
+    def boot_id(self) -> str:
+        return self.runtime.boot_id
+
+
+class FaultRequest(BaseModel):
+    """``POST /v1/sim/faults``: make a sensor or drive misbehave (simulator only)."""
+
+    model_config = ConfigDict(extra="forbid")
+    fault: Literal["uwb_dropout", "overcurrent"]
+    duration_s: Annotated[float, Field(gt=0.0, le=600.0)]
+
+
+class ClockRequest(BaseModel):
+    """``PUT /v1/sim/clock``: change the time scale or pause simulated time."""
+
+    model_config = ConfigDict(extra="forbid")
+    speed: float | None = None
+    paused: bool | None = None
+
+
+def _describe(exc: ValidationError) -> str:
+    """``field.path: message`` for every error, without the union's tag in the path."""
+    parts = []
+    for err in exc.errors(include_url=False):
+        loc = list(err["loc"])
+        if err["type"] in ("union_tag_invalid", "union_tag_not_found"):
+            loc = ["type"]
+        elif loc and isinstance(loc[0], str) and loc[0] in _COMMAND_TAGS:
+            loc = loc[1:]
+        parts.append(f"{'.'.join(str(p) for p in loc) or 'body'}: {err['msg']}")
+    return "; ".join(parts)
+
+
+_COMMAND_TAGS = {
+    "start_session",
+    "pause",
+    "resume",
+    "stop",
+    "estop",
+    "reset_estop",
+    "set_params",
+    "heartbeat",
+}
+
+
+def _token_ok(settings: RobotSettings, presented: str | None) -> bool:
+    expected = settings.token.get_secret_value().encode()
+    return presented is not None and hmac.compare_digest(presented.encode(), expected)
+
+
+def _bearer(header: str | None) -> str | None:
+    if header and header[:7].lower() == "bearer ":
+        return header[7:].strip()
+    return None
+
+
+def create_app(node: RobotNode) -> FastAPI:
+    """The robot API for one assembled robot; the app's lifespan runs its control loop."""
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        node.loop.start()
+        try:
+            yield
+        finally:
+            node.loop.stop()
+            node.outbox.close()
+
+    app = FastAPI(title="Simulated guardrail robot — robot API v1", lifespan=lifespan)
+    app.state.node = node
+
+    @app.exception_handler(ApiError)
+    async def _api_error(request: Request, exc: ApiError) -> JSONResponse:
+        headers = {"WWW-Authenticate": "Bearer"} if exc.status == 401 else None
+        return JSONResponse(exc.body.model_dump(), status_code=exc.status, headers=headers)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http_error(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+        error = "not_found" if exc.status_code in (404, 405) else "conflict"
+        return JSONResponse(
+            ErrorBody(error=error, detail=str(exc.detail)).model_dump(), status_code=exc.status_code
+        )
+
+    @app.exception_handler(RequestValidationError)
+    async def _request_invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
+        errors = exc.errors()
+        if any(e["type"] == "json_invalid" for e in errors):
+            body = ErrorBody(error="malformed_json", detail="body is not JSON")
+            return JSONResponse(body.model_dump(), status_code=400)
+        detail = "; ".join(
+            f"{'.'.join(str(p) for p in e['loc'][1:]) or 'body'}: {e['msg']}" for e in errors
+        )
+        body = ErrorBody(error="invalid_command", detail=detail)
+        return JSONResponse(body.model_dump(), status_code=422)
+
+    def authorized(request: Request) -> None:
+        if not _token_ok(node.settings, _bearer(request.headers.get("authorization"))):
+            raise ApiError(401, "unauthorized", "missing or wrong bearer token")
+
+    Auth = Depends(authorized)
+
+    @app.get(f"{PATH_PREFIX}/info", dependencies=[Auth])
+    async def info() -> RobotInfo:
+        return RobotInfo(
+            robot_id=node.settings.robot_id,
+            boot_id=node.boot_id,
+            model="guardrail-sim",
+            firmware=FIRMWARE,
+            simulated=True,
+            last_seq=node.outbox.last_seq,
+        )
+
+    @app.post(f"{PATH_PREFIX}/commands", dependencies=[Auth])
+    async def commands(request: Request) -> JSONResponse:
+        declared = request.headers.get("content-length")
+        if declared is not None and declared.isdigit() and int(declared) > COMMAND_MAX_BYTES:
+            raise ApiError(413, "too_large", f"command body over {COMMAND_MAX_BYTES} bytes")
+        body = bytearray()
+        async for chunk in request.stream():
+            body += chunk
+            if len(body) > COMMAND_MAX_BYTES:
+                raise ApiError(413, "too_large", f"command body over {COMMAND_MAX_BYTES} bytes")
+        try:
+            data = json.loads(body)
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ApiError(400, "malformed_json", f"body is not JSON: {exc}") from exc
+        if not isinstance(data, dict):
+            raise ApiError(422, "invalid_command", "body: expected a JSON object")
+        try:
+            command = parse_command(data)
+        except ValidationError as exc:
+            raise ApiError(422, "invalid_command", _describe(exc)) from exc
+        future = node.loop.call(lambda rt: rt.handle(command))
+        ack = await asyncio.wait_for(asyncio.wrap_future(future), ACK_TIMEOUT_S)
+        return JSONResponse(ack.model_dump(mode="json"))
+
+    @app.post(f"{PATH_PREFIX}/sim/faults", dependencies=[Auth])
+    async def inject_fault(request: FaultRequest) -> dict:
+        future = node.loop.call(lambda rt: rt.inject_fault(request.fault, request.duration_s))
+        try:
+            await asyncio.wrap_future(future)
+        except CoreRefusal as exc:
+            raise ApiError(422, "invalid_command", str(exc)) from exc
+        return {"fault": request.fault, "duration_s": request.duration_s, "status": "injected"}
+
+    @app.put(f"{PATH_PREFIX}/sim/clock", dependencies=[Auth])
+    async def set_clock(request: ClockRequest) -> dict:
+        try:
+            if request.speed is not None:
+                node.clock.set_speed(request.speed)
+        except ClockError as exc:
+            raise ApiError(422, "invalid_command", str(exc)) from exc
+        if request.paused is True:
+            node.clock.pause()
+        elif request.paused is False:
+            node.clock.resume()
+        node.loop.call(lambda rt: None)  # wake the loop so it re-reads the clock
+        return {"speed": node.clock.speed, "paused": node.clock.paused}
+
+    @app.websocket(f"{PATH_PREFIX}/stream")
+    async def stream(ws: WebSocket) -> None:
+        await _serve_stream(node, ws)
+
+    return app
+
+
+async def _close(ws: WebSocket, code: int, reason: str) -> None:
+    """Close with a reason cut to what a close frame can carry (123 bytes)."""
+    await ws.close(code, reason.encode()[:120].decode(errors="ignore"))
+
+
+async def _serve_stream(node: RobotNode, ws: WebSocket) -> None:
+    """Replay what is unacked, then go live; take the console's acks as they come."""
+    await ws.accept()
+    params = ws.query_params
+    presented = _bearer(ws.headers.get("authorization")) or params.get("token")
+    if not _token_ok(node.settings, presented):
+        await _close(ws, CLOSE_UNAUTHORIZED, "missing or wrong bearer token")
+        return
+    since = params.get("since")
+    if since is not None:
+        if not since.isdigit():
+            await _close(ws, CLOSE_BAD_MESSAGE, f"since: expected an integer >= 0, got {since!r}")
+            return
+        await asyncio.to_thread(node.outbox.ack, params.get("boot_id") or node.boot_id, int(since))
+    subscriber, backlog = node.hub.subscribe(asyncio.get_running_loop())
+    sender = asyncio.create_task(_send(ws, subscriber, [b.body for b in backlog]))
+    receiver = asyncio.create_task(_receive(node, ws))
+    try:
+        done, _ = await asyncio.wait({sender, receiver}, return_when=asyncio.FIRST_COMPLETED)
+        for task in done:
+            exc = None if task.cancelled() else task.exception()
+            if exc is not None and not isinstance(
+                exc, WebSocketDisconnect | RuntimeError | OSError
+            ):
+                log.warning("stream connection failed", extra={"error": repr(exc)})
+    finally:
+        sender.cancel()
+        receiver.cancel()
+        node.hub.unsubscribe(subscriber)
+
+
+async def _send(ws: WebSocket, subscriber: Subscriber, backlog: list[str]) -> None:
+    for body in backlog:
+        await ws.send_text(body)
+    while True:
+        item = await subscriber.queue.get()
+        if item is CLOSED:
+            code = (
+                CLOSE_REPLACED if "replaced" in (subscriber.close_reason or "") else CLOSE_LAGGING
+            )
+            await _close(ws, code, subscriber.close_reason or "")
+            return
+        await ws.send_text(item.body if hasattr(item, "body") else item)
+
+
+async def _receive(node: RobotNode, ws: WebSocket) -> None:
+    while True:
+        message = await ws.receive()
+        if message["type"] == "websocket.disconnect":
+            return
+        frame = message.get("text")
+        if frame is None and message.get("bytes") is not None:
+            frame = message["bytes"].decode("utf-8", errors="replace")
+        if frame is None:
+            continue
+        if len(frame.encode()) > STREAM_FRAME_MAX_BYTES:
+            await _close(ws, CLOSE_TOO_LARGE, f"frame over {STREAM_FRAME_MAX_BYTES} bytes")
+            return
+        try:
+            ack = StreamAck.model_validate_json(frame)
+        except ValidationError as exc:
+            await _close(ws, CLOSE_BAD_MESSAGE, f"not a StreamAck: {_describe(exc)}")
+            return
+        await asyncio.to_thread(node.outbox.ack, ack.boot_id, ack.seq)
