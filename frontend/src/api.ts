@@ -1,0 +1,76 @@
+// HTTP client of the backend: one place that adds the operator token and turns
+// FastAPI's {"detail": ...} answers into errors a person can read.
+import type { CommandBody, CommandReply } from "./backend-types";
+import { getToken } from "./auth";
+
+export class ApiError extends Error {
+  constructor(
+    readonly status: number,
+    message: string,
+  ) {
+    super(message);
+  }
+}
+
+function detailText(detail: unknown): string {
+  if (typeof detail === "string") return detail;
+  if (Array.isArray(detail)) {
+    // FastAPI validation errors: [{loc: [...], msg}]
+    return detail
+      .map((d) => {
+        const loc = Array.isArray(d?.loc) ? d.loc.filter((p: unknown) => p !== "body").join(".") : "";
+        return loc ? `${loc}: ${d?.msg ?? ""}` : String(d?.msg ?? JSON.stringify(d));
+      })
+      .join("; ");
+  }
+  return JSON.stringify(detail);
+}
+
+async function request<T>(method: string, path: string, body?: unknown): Promise<T> {
+  const headers: Record<string, string> = { Accept: "application/json" };
+  if (body !== undefined) headers["Content-Type"] = "application/json";
+  const token = getToken();
+  if (method !== "GET" && token) headers.Authorization = `Bearer ${token}`;
+  let response: Response;
+  try {
+    response = await fetch(path, {
+      method,
+      headers,
+      body: body === undefined ? undefined : JSON.stringify(body),
+    });
+  } catch (err) {
+    throw new ApiError(0, `backend unreachable: ${(err as Error).message}`);
+  }
+  const text = await response.text();
+  let parsed: unknown = null;
+  try {
+    parsed = text ? JSON.parse(text) : null;
+  } catch {
+    parsed = text;
+  }
+  if (!response.ok) {
+    const detail =
+      parsed && typeof parsed === "object" && "detail" in parsed
+        ? detailText((parsed as { detail: unknown }).detail)
+        : String(parsed || response.statusText);
+    throw new ApiError(response.status, `${response.status}: ${detail}`);
+  }
+  return parsed as T;
+}
+
+export const api = {
+  get: <T>(path: string) => request<T>("GET", path),
+  post: <T>(path: string, body: unknown) => request<T>("POST", path, body),
+  command: (robotId: string, body: CommandBody) =>
+    request<CommandReply>("POST", `/api/robots/${encodeURIComponent(robotId)}/commands`, body),
+};
+
+/** `?a=1&b=2` from the non-empty entries of an object. */
+export function query(params: Record<string, string | number | null | undefined>): string {
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(params)) {
+    if (v !== null && v !== undefined && `${v}` !== "") q.set(k, `${v}`);
+  }
+  const s = q.toString();
+  return s ? `?${s}` : "";
+}

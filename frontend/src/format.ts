@@ -1,0 +1,73 @@
+// Pure formatting helpers: what the operator reads must be unambiguous at a glance.
+
+/** Chainage in metres → highway stake notation `K12+345.6` (km + metres, one decimal). */
+export function formatChainage(metres: number | null | undefined): string {
+  if (metres == null || !Number.isFinite(metres)) return "—";
+  const sign = metres < 0 ? "-" : "";
+  // Round to decimetres first so 12999.96 m reads K13+000.0, never K12+1000.0.
+  const dm = Math.round(Math.abs(metres) * 10);
+  const km = Math.floor(dm / 10000);
+  const rest = (dm % 10000) / 10;
+  return `${sign}K${km}+${rest.toFixed(1).padStart(5, "0")}`;
+}
+
+/** Route chainage of an odometry reading: start chainage plus or minus the distance driven. */
+export function routeChainage(
+  odometryM: number,
+  route: { start_chainage_m: number; direction: "up" | "down" } | null | undefined,
+): number {
+  if (!route) return odometryM;
+  return route.start_chainage_m + (route.direction === "down" ? -odometryM : odometryM);
+}
+
+/** A number with fixed decimals and its unit, or an em dash when the value is missing. */
+export function formatNumber(
+  value: number | null | undefined,
+  digits: number,
+  unit = "",
+): string {
+  if (value == null || !Number.isFinite(value)) return "—";
+  return unit ? `${value.toFixed(digits)} ${unit}` : value.toFixed(digits);
+}
+
+/** State of charge 0..1 → `87 %`. */
+export function formatPercent(fraction: number | null | undefined): string {
+  if (fraction == null || !Number.isFinite(fraction)) return "—";
+  return `${Math.round(fraction * 100)} %`;
+}
+
+/** ISO time → local `HH:MM:SS` for logs; the full ISO stays in the tooltip. */
+export function formatClock(iso: string | null | undefined): string {
+  if (!iso) return "—";
+  const d = new Date(iso);
+  if (Number.isNaN(d.getTime())) return iso;
+  return d.toLocaleTimeString([], { hour12: false });
+}
+
+/** Seconds since an ISO time, as `3 s ago` / `2 min ago`. */
+export function formatAge(iso: string | null | undefined, nowMs: number): string {
+  if (!iso) return "never";
+  const s = Math.max(0, (nowMs - new Date(iso).getTime()) / 1000);
+  if (!Number.isFinite(s)) return "—";
+  if (s < 90) return `${Math.round(s)} s ago`;
+  if (s < 5400) return `${Math.round(s / 60)} min ago`;
+  return `${Math.round(s / 3600)} h ago`;
+}
+
+/** `obstacle_crossing` → `obstacle crossing`. */
+export function humanise(name: string | null | undefined): string {
+  return name ? name.replaceAll("_", " ") : "—";
+}
+
+/** `K12+345.6` or plain metres `12345.6` → metres; throws naming the accepted forms. */
+export function parseChainage(text: string): number {
+  const s = text.trim().toUpperCase();
+  const stake = /^K(\d+)\+(\d+(?:\.\d+)?)$/.exec(s);
+  if (stake) {
+    const metres = Number(stake[2]);
+    if (metres >= 1000) throw new RangeError(`metres after + must be below 1000 in ${text}`);
+    return Number(stake[1]) * 1000 + metres;
+  }
+  if (/^\d+(\.\d+)?$/.test(s)) return Number(s);
+  throw new RangeError(`chainage must look like K12+345.6 or 12345.6, got "${text}"`);
+}

@@ -1,0 +1,94 @@
+// Dashboard entry: wires the live socket, the store and the views together.
+import "./style.css";
+import { adoptTokenFromFragment, getToken, onTokenChange, setToken } from "./auth";
+import { byId } from "./dom";
+import { LiveSocket, liveUrl, type LinkState } from "./live";
+import { store } from "./state";
+import { ArchiveView } from "./views/archive";
+import { buildCommandPanel, buildEstop, renderCommandTarget } from "./views/commands";
+import { renderEvents, renderReadings } from "./views/logs";
+import { renderPlot } from "./views/plot";
+import { renderRobots } from "./views/robots";
+import { mountScene } from "./views/scene";
+
+function linkText(link: LinkState): string {
+  switch (link.state) {
+    case "live":
+      return "live";
+    case "connecting":
+      return link.attempt > 1 ? `reconnecting (attempt ${link.attempt})…` : "connecting…";
+    case "waiting": {
+      const s = Math.max(0, Math.ceil((link.retryAt - Date.now()) / 1000));
+      return `offline — ${link.reason}; retry in ${s} s`;
+    }
+  }
+}
+
+function renderLink(): void {
+  const el = byId("link-state");
+  el.dataset.state = store.link.state;
+  el.textContent = linkText(store.link);
+}
+
+function setupLogin(): void {
+  const form = byId<HTMLFormElement>("login");
+  const input = byId<HTMLInputElement>("token-input");
+  const status = byId("login-status");
+  const paint = (token: string | null) => {
+    form.dataset.signedIn = token ? "yes" : "no";
+    status.textContent = token ? "operator signed in" : "read-only: enter the operator token to command";
+    input.value = "";
+  };
+  form.addEventListener("submit", (e) => {
+    e.preventDefault();
+    setToken(input.value);
+  });
+  byId("logout").addEventListener("click", () => setToken(null));
+  onTokenChange(paint);
+  paint(getToken());
+}
+
+function setupTabs(archive: ArchiveView): void {
+  for (const tab of document.querySelectorAll<HTMLButtonElement>("[data-tab]")) {
+    tab.addEventListener("click", () => {
+      const name = tab.dataset.tab!;
+      for (const t of document.querySelectorAll<HTMLElement>("[data-tab]")) {
+        t.setAttribute("aria-selected", String(t === tab));
+      }
+      for (const p of document.querySelectorAll<HTMLElement>("[data-pane]")) {
+        p.hidden = p.dataset.pane !== name;
+      }
+      if (name === "archive") void archive.loadSessions();
+    });
+  }
+}
+
+function main(): void {
+  adoptTokenFromFragment();
+  setupLogin();
+  const archive = new ArchiveView(byId("archive"));
+  setupTabs(archive);
+  buildCommandPanel(byId("commands"));
+  buildEstop(byId<HTMLButtonElement>("estop"), () => byId("command-acks"));
+  void mountScene(byId("scene"));
+
+  const robots = byId("robots");
+  const events = byId("events");
+  const readings = byId("readings");
+  const plot = byId<HTMLCanvasElement>("plot");
+  store.subscribe(() => {
+    renderLink();
+    renderRobots(robots);
+    renderCommandTarget();
+    renderEvents(events);
+    renderReadings(readings);
+    renderPlot(plot);
+  });
+  // Ages and the retry countdown move even when no frame arrives.
+  window.setInterval(() => store.changed(), 1000);
+
+  const socket = new LiveSocket(liveUrl(), (f) => store.apply(f), (l) => store.setLink(l));
+  socket.start();
+}
+
+main();

@@ -1,0 +1,141 @@
+// What the live view knows: one entry per robot, plus rolling logs of events,
+// readings and a short telemetry history for the plot. Views subscribe and are
+// re-rendered at most once per animation frame.
+import type { LiveFrame, RobotStatus, Verdict } from "./backend-types";
+import type { Event, InspectionRecord, Telemetry } from "./contract.gen";
+import type { LinkState } from "./live";
+
+export interface EventEntry {
+  robot_id: string;
+  t: string;
+  seq: number;
+  data: Event;
+}
+
+export interface RecordEntry {
+  robot_id: string;
+  t: string;
+  seq: number;
+  data: InspectionRecord;
+  verdict: Verdict | null;
+}
+
+export interface Sample {
+  tMs: number;
+  telemetry: Telemetry;
+}
+
+export const MAX_EVENTS = 300;
+export const MAX_RECORDS = 300;
+export const HISTORY_S = 120;
+
+class Store {
+  robots = new Map<string, RobotStatus>();
+  events: EventEntry[] = [];
+  records: RecordEntry[] = [];
+  history = new Map<string, Sample[]>();
+  selected: string | null = null;
+  link: LinkState = { state: "connecting", attempt: 1 };
+  private listeners = new Set<() => void>();
+  private scheduled = false;
+
+  subscribe(listener: () => void): void {
+    this.listeners.add(listener);
+  }
+
+  changed(): void {
+    if (this.scheduled) return;
+    this.scheduled = true;
+    requestAnimationFrame(() => {
+      this.scheduled = false;
+      for (const l of this.listeners) l();
+    });
+  }
+
+  select(robotId: string): void {
+    this.selected = robotId;
+    this.changed();
+  }
+
+  setLink(link: LinkState): void {
+    this.link = link;
+    if (link.state !== "live") {
+      for (const r of this.robots.values()) r.connected = false;
+    }
+    this.changed();
+  }
+
+  apply(frame: LiveFrame): void {
+    switch (frame.type) {
+      case "snapshot":
+        this.robots = new Map(frame.robots.map((r) => [r.robot_id, r]));
+        for (const r of frame.robots) if (r.telemetry) this.remember(r.robot_id, r.telemetry);
+        break;
+      case "telemetry": {
+        const robot = this.ensure(frame.robot_id);
+        robot.telemetry = frame.data;
+        robot.session_id = frame.data.session_id;
+        robot.last_seen = frame.t;
+        robot.connected = true;
+        this.remember(frame.robot_id, frame.data);
+        break;
+      }
+      case "link": {
+        const robot = this.ensure(frame.robot_id);
+        robot.connected = frame.connected;
+        robot.boot_id = frame.boot_id;
+        break;
+      }
+      case "event":
+        this.events.unshift({ robot_id: frame.robot_id, t: frame.t, seq: frame.seq, data: frame.data });
+        this.events.length = Math.min(this.events.length, MAX_EVENTS);
+        break;
+      case "record":
+        this.records.unshift({
+          robot_id: frame.robot_id,
+          t: frame.t,
+          seq: frame.seq,
+          data: frame.data,
+          verdict: frame.verdict,
+        });
+        this.records.length = Math.min(this.records.length, MAX_RECORDS);
+        break;
+      default:
+        console.warn("live: unknown frame type", frame);
+        return;
+    }
+    if (this.selected === null || !this.robots.has(this.selected)) {
+      this.selected = this.robots.keys().next().value ?? null;
+    }
+    this.changed();
+  }
+
+  private ensure(robotId: string): RobotStatus {
+    let robot = this.robots.get(robotId);
+    if (!robot) {
+      robot = {
+        robot_id: robotId,
+        url: "",
+        connected: false,
+        boot_id: null,
+        last_committed_seq: 0,
+        telemetry: null,
+        last_seen: null,
+        session_id: null,
+      };
+      this.robots.set(robotId, robot);
+    }
+    return robot;
+  }
+
+  private remember(robotId: string, telemetry: Telemetry): void {
+    const now = performance.now();
+    const samples = this.history.get(robotId) ?? [];
+    samples.push({ tMs: now, telemetry });
+    const cutoff = now - HISTORY_S * 1000;
+    while (samples.length && samples[0].tMs < cutoff) samples.shift();
+    this.history.set(robotId, samples);
+  }
+}
+
+export const store = new Store();

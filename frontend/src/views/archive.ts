@@ -1,0 +1,304 @@
+// The engineer's archive: sessions, then one session's measurements (filtered,
+// paged, CSV), per-post table, defects (acknowledge) and events.
+import { api, ApiError, query } from "../api";
+import type { DefectRow, MeasurementRow, PostRow, SessionSummary } from "../backend-types";
+import { MeasurementKindValues } from "../contract.gen";
+import { h } from "../dom";
+import { formatChainage, formatNumber, humanise, parseChainage } from "../format";
+
+const BY_KEY = "guardrail.engineerName";
+
+function table(headers: string[], rows: HTMLElement[], empty: string): HTMLElement {
+  return h(
+    "table",
+    { class: "grid" },
+    h("thead", {}, h("tr", {}, ...headers.map((t) => h("th", {}, t)))),
+    h(
+      "tbody",
+      {},
+      ...(rows.length ? rows : [h("tr", { class: "empty" }, h("td", { colspan: headers.length }, empty))]),
+    ),
+  );
+}
+
+function failure(err: unknown): HTMLElement {
+  return h("p", { class: "error" }, err instanceof ApiError ? err.message : String(err));
+}
+
+function verdictCell(v: string | null | undefined): HTMLElement {
+  return h("td", { class: `verdict verdict-${v ?? "none"}` }, v ?? "—");
+}
+
+export class ArchiveView {
+  private selected: string | null = null;
+  private readonly sessionsBox = h("div", { id: "archive-sessions" });
+  private readonly detailBox = h("div", { id: "archive-detail" });
+  private readonly robotFilter = h("input", { name: "robot_id", placeholder: "all robots", size: 10 });
+
+  constructor(root: HTMLElement) {
+    root.replaceChildren(
+      h(
+        "section",
+        { class: "panel" },
+        h(
+          "h2",
+          {},
+          "Sessions ",
+          h(
+            "form",
+            {
+              class: "inline",
+              onsubmit: (e: Event) => {
+                e.preventDefault();
+                void this.loadSessions();
+              },
+            },
+            this.robotFilter,
+            h("button", { type: "submit" }, "Refresh"),
+          ),
+        ),
+        this.sessionsBox,
+      ),
+      this.detailBox,
+    );
+  }
+
+  async loadSessions(): Promise<void> {
+    try {
+      const res = await api.get<{ data: SessionSummary[] }>(
+        `/api/sessions${query({ robot_id: this.robotFilter.value.trim(), limit: 50 })}`,
+      );
+      const rows = res.data.map((s) =>
+        h(
+          "tr",
+          {
+            class: s.session_id === this.selected ? "selected clickable" : "clickable",
+            "data-session": s.session_id,
+            onclick: () => void this.openSession(s.session_id),
+          },
+          h("td", {}, s.session_id),
+          h("td", {}, s.robot_id),
+          h("td", { class: `status-${s.status}` }, s.status),
+          h("td", {}, new Date(s.started_at).toLocaleString()),
+          h("td", {}, s.ended_at ? new Date(s.ended_at).toLocaleTimeString() : "—"),
+          h("td", {}, s.route ? `${s.route.highway} ${s.route.direction} ${formatChainage(s.route.start_chainage_m)}` : "—"),
+          h("td", {}, s.standard_profile),
+          h("td", { class: "num" }, s.posts_counted),
+          h("td", { class: "num" }, s.measurement_count),
+          h("td", { class: "num" }, s.defect_count),
+        ),
+      );
+      this.sessionsBox.replaceChildren(
+        table(
+          ["Session", "Robot", "Status", "Started", "Ended", "Route", "Std", "Posts", "Meas.", "Defects"],
+          rows,
+          "No sessions archived yet.",
+        ),
+      );
+    } catch (err) {
+      this.sessionsBox.replaceChildren(failure(err));
+    }
+  }
+
+  async openSession(sessionId: string): Promise<void> {
+    this.selected = sessionId;
+    for (const tr of this.sessionsBox.querySelectorAll<HTMLElement>("tr[data-session]")) {
+      tr.classList.toggle("selected", tr.dataset.session === sessionId);
+    }
+    const measurements = h("div", { id: "archive-measurements" });
+    const posts = h("div", { id: "archive-posts" });
+    const defects = h("div", { id: "archive-defects" });
+    const events = h("div", { id: "archive-events" });
+    this.detailBox.replaceChildren(
+      h("section", { class: "panel" }, h("h2", {}, `Measurements — ${sessionId}`), measurements),
+      h("div", { class: "two-col" },
+        h("section", { class: "panel" }, h("h2", {}, "Per post"), posts),
+        h("section", { class: "panel" }, h("h2", {}, "Defects"), defects),
+      ),
+      h("section", { class: "panel" }, h("h2", {}, "Events"), events),
+    );
+    this.buildMeasurements(sessionId, measurements);
+    void this.loadPosts(sessionId, posts);
+    void this.loadDefects(sessionId, defects);
+    void this.loadEvents(sessionId, events);
+  }
+
+  private buildMeasurements(sessionId: string, box: HTMLElement): void {
+    const kind = h("select", { name: "kind" }, h("option", { value: "" }, "any kind"),
+      ...MeasurementKindValues.map((k) => h("option", { value: k }, humanise(k))));
+    const verdict = h("select", { name: "verdict" }, h("option", { value: "" }, "any verdict"),
+      ...["ok", "warning", "fail"].map((v) => h("option", { value: v }, v)));
+    const chMin = h("input", { name: "chainage_min", placeholder: "from K0+000", size: 9 });
+    const chMax = h("input", { name: "chainage_max", placeholder: "to K0+400", size: 9 });
+    const postMin = h("input", { name: "post_min", type: "number", min: 0, placeholder: "post ≥", style: "width:6em" });
+    const postMax = h("input", { name: "post_max", type: "number", min: 0, placeholder: "post ≤", style: "width:6em" });
+    const csv = h("a", { class: "button", id: "csv-link", download: `${sessionId}.csv` }, "Download CSV");
+    const body = h("tbody", {});
+    const more = h("button", { type: "button", hidden: true }, "Load more");
+    const message = h("p", { class: "error", hidden: true });
+    let next: string | null = null;
+
+    const filters = (): Record<string, string> => {
+      const chainage = (input: HTMLInputElement) => (input.value.trim() ? String(parseChainage(input.value)) : "");
+      return {
+        kind: kind.value,
+        verdict: verdict.value,
+        chainage_min: chainage(chMin),
+        chainage_max: chainage(chMax),
+        post_min: postMin.value,
+        post_max: postMax.value,
+      };
+    };
+    const load = async (append: boolean) => {
+      message.hidden = true;
+      let f: Record<string, string>;
+      try {
+        f = filters();
+      } catch (err) {
+        message.textContent = (err as Error).message;
+        message.hidden = false;
+        return;
+      }
+      const base = `/api/sessions/${encodeURIComponent(sessionId)}`;
+      csv.setAttribute("href", `${base}/measurements.csv${query(f)}`);
+      try {
+        const res = await api.get<{ data: MeasurementRow[]; next: string | null }>(
+          `${base}/measurements${query({ ...f, limit: 100, after: append ? next : null })}`,
+        );
+        next = res.next;
+        more.hidden = !next;
+        const rows = res.data.map((m) =>
+          h("tr", { class: `verdict-${m.verdict ?? "none"}` },
+            h("td", {}, m.post_number ?? "—"),
+            h("td", {}, formatChainage(m.chainage_m)),
+            h("td", {}, humanise(m.measurement)),
+            h("td", { class: "num" }, formatNumber(m.value, 2, m.unit === "um" ? "µm" : m.unit)),
+            h("td", {}, m.sensor),
+            h("td", { class: "num" }, formatNumber(m.quality, 2)),
+            verdictCell(m.verdict),
+          ),
+        );
+        if (!append) body.replaceChildren();
+        body.append(...rows);
+        if (!body.childElementCount) {
+          body.append(h("tr", { class: "empty" }, h("td", { colspan: 7 }, "No measurement matches.")));
+        }
+      } catch (err) {
+        message.textContent = err instanceof ApiError ? err.message : String(err);
+        message.hidden = false;
+      }
+    };
+    more.addEventListener("click", () => void load(true));
+    const form = h("form", { class: "filters", onsubmit: (e: Event) => { e.preventDefault(); void load(false); } },
+      kind, verdict, chMin, chMax, postMin, postMax, h("button", { type: "submit" }, "Filter"), csv);
+    box.replaceChildren(
+      form,
+      message,
+      h("table", { class: "grid" },
+        h("thead", {}, h("tr", {}, ...["Post", "Chainage", "Measurement", "Value", "Sensor", "Quality", "Verdict"].map((t) => h("th", {}, t)))),
+        body),
+      more,
+    );
+    void load(false);
+  }
+
+  private async loadPosts(sessionId: string, box: HTMLElement): Promise<void> {
+    try {
+      const res = await api.get<{ data: PostRow[] }>(`/api/sessions/${encodeURIComponent(sessionId)}/posts`);
+      box.replaceChildren(
+        table(
+          ["Post", "Chainage", "Plate mm", "Coating µm", "Centre height mm", "Tilt °", "Verdict"],
+          res.data.map((p) =>
+            h("tr", { class: `verdict-${p.verdict ?? "none"}` },
+              h("td", {}, p.post_number),
+              h("td", {}, formatChainage(p.chainage_m)),
+              h("td", { class: "num" }, formatNumber(p.plate_thickness_mm, 2)),
+              h("td", { class: "num" }, formatNumber(p.coating_thickness_um, 0)),
+              h("td", { class: "num" }, formatNumber(p.centre_height_mm, 0)),
+              h("td", { class: "num" }, formatNumber(p.post_tilt_deg, 1)),
+              verdictCell(p.verdict),
+            ),
+          ),
+          "No post inspected.",
+        ),
+      );
+    } catch (err) {
+      box.replaceChildren(failure(err));
+    }
+  }
+
+  private async loadDefects(sessionId: string, box: HTMLElement): Promise<void> {
+    const by = h("input", { name: "by", placeholder: "your name", size: 12, value: localStorage.getItem(BY_KEY) ?? "" });
+    try {
+      const res = await api.get<{ data: DefectRow[] }>(`/api/defects${query({ session_id: sessionId })}`);
+      const rows = res.data.map((d) => {
+        const ackCell = h("td", {});
+        const paint = (row: DefectRow) => {
+          if (row.acknowledged) {
+            ackCell.replaceChildren(`✓ ${row.acknowledged_by ?? ""}`);
+          } else {
+            ackCell.replaceChildren(
+              h("button", {
+                type: "button",
+                "data-defect": String(row.id),
+                onclick: async () => {
+                  const name = by.value.trim();
+                  if (!name) {
+                    by.focus();
+                    ackCell.append(h("span", { class: "error" }, " enter your name first"));
+                    return;
+                  }
+                  localStorage.setItem(BY_KEY, name);
+                  try {
+                    paint(await api.post<DefectRow>(`/api/defects/${encodeURIComponent(String(row.id))}/acknowledge`, { by: name }));
+                  } catch (err) {
+                    ackCell.append(failure(err));
+                  }
+                },
+              }, "Acknowledge"),
+            );
+          }
+        };
+        paint(d);
+        return h("tr", { class: `severity-${d.severity}` },
+          h("td", {}, d.post_number ?? "—"),
+          h("td", {}, formatChainage(d.chainage_m ?? null)),
+          h("td", {}, humanise(d.kind)),
+          h("td", {}, d.severity),
+          h("td", {}, d.message ?? (d.value != null ? formatNumber(d.value, 2, d.unit ?? "") : "")),
+          ackCell,
+        );
+      });
+      box.replaceChildren(
+        h("p", {}, h("label", {}, "Acknowledge as ", by)),
+        table(["Post", "Chainage", "Defect", "Severity", "Detail", "Acknowledged"], rows, "No defect found."),
+      );
+    } catch (err) {
+      box.replaceChildren(failure(err));
+    }
+  }
+
+  private async loadEvents(sessionId: string, box: HTMLElement): Promise<void> {
+    try {
+      const res = await api.get<{ data: Array<Record<string, unknown>> }>(
+        `/api/sessions/${encodeURIComponent(sessionId)}/events`,
+      );
+      box.replaceChildren(
+        table(
+          ["Time", "Severity", "Event", "Message"],
+          res.data.map((e) =>
+            h("tr", { class: `sev-${e.severity ?? "info"}` },
+              h("td", {}, e.t ? new Date(String(e.t)).toLocaleTimeString([], { hour12: false }) : "—"),
+              h("td", {}, String(e.severity ?? "info")),
+              h("td", {}, humanise(String(e.event ?? e.kind ?? ""))),
+              h("td", {}, String(e.message ?? "")),
+            ),
+          ),
+          "No events.",
+        ),
+      );
+    } catch (err) {
+      box.replaceChildren(failure(err));
+    }
+  }
+}

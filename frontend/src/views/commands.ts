@@ -1,0 +1,140 @@
+// Command panel of the selected robot, and the E-STOP that is always on screen.
+// Every button shows the robot's ack: accepted, or refused with its reason.
+import { api, ApiError } from "../api";
+import type { CommandBody } from "../backend-types";
+import { h } from "../dom";
+import { parseChainage } from "../format";
+import { rememberRoute } from "../session-routes";
+import { store } from "../state";
+
+type AckKind = "accepted" | "refused" | "error" | "pending";
+
+function showAck(box: HTMLElement, kind: AckKind, text: string): void {
+  const line = h("div", { class: `ack ack-${kind}`, "data-ack": kind }, text);
+  box.prepend(line);
+  while (box.childElementCount > 6) box.lastElementChild?.remove();
+}
+
+/** Send one command and report its outcome in `box`; never throws. */
+export async function sendCommand(robotId: string, body: CommandBody, box: HTMLElement): Promise<void> {
+  const label = `${robotId} ${body.type.replace("_", " ")}`;
+  try {
+    const reply = await api.command(robotId, body);
+    const { ack } = reply;
+    if (ack.status === "accepted") {
+      const extra = reply.session_id ? ` — session ${reply.session_id}` : "";
+      showAck(box, "accepted", `${label}: accepted${extra}`);
+      if (reply.session_id && body.type === "start_session") {
+        rememberRoute(reply.session_id, body.route ?? null);
+      }
+    } else {
+      showAck(box, "refused", `${label}: refused — ${ack.reason ?? "no reason given"}`);
+    }
+  } catch (err) {
+    const message = err instanceof ApiError ? err.message : String(err);
+    showAck(box, "error", `${label}: not delivered — ${message}`);
+  }
+}
+
+function field(label: string, input: HTMLElement): HTMLElement {
+  return h("label", {}, h("span", {}, label), input);
+}
+
+export function buildCommandPanel(container: HTMLElement): void {
+  const acks = h("div", { class: "acks", id: "command-acks", "aria-live": "polite" });
+  const scenario = h("input", { name: "scenario", value: "demo", size: 10 });
+  const highway = h("input", { name: "highway", value: "G30", size: 6 });
+  const direction = h(
+    "select",
+    { name: "direction" },
+    h("option", { value: "up" }, "up (increasing)"),
+    h("option", { value: "down" }, "down (decreasing)"),
+  );
+  const start = h("input", { name: "start_chainage", value: "K12+000.0", size: 10 });
+  const profile = h(
+    "select",
+    { name: "standard_profile" },
+    h("option", { value: "cn" }, "China (cn)"),
+    h("option", { value: "us" }, "USA (us)"),
+  );
+
+  const target = () => store.selected;
+  const run = (body: () => CommandBody) => () => {
+    const robotId = target();
+    if (!robotId) {
+      showAck(acks, "error", "no robot selected");
+      return;
+    }
+    let built: CommandBody;
+    try {
+      built = body();
+    } catch (err) {
+      showAck(acks, "error", (err as Error).message);
+      return;
+    }
+    void sendCommand(robotId, built, acks);
+  };
+
+  const form = h(
+    "form",
+    {
+      class: "start-form",
+      onsubmit: (e: Event) => {
+        e.preventDefault();
+        run(() => ({
+          type: "start_session",
+          scenario: scenario.value.trim() || undefined,
+          standard_profile: profile.value as "cn" | "us",
+          route: {
+            highway: highway.value.trim(),
+            direction: direction.value as "up" | "down",
+            start_chainage_m: parseChainage(start.value),
+          },
+        }))();
+      },
+    },
+    field("Scenario", scenario),
+    field("Highway", highway),
+    field("Direction", direction),
+    field("Start chainage", start),
+    field("Standard", profile),
+    h("button", { type: "submit", class: "primary", "data-command": "start_session" }, "Start session"),
+  );
+
+  const button = (type: "pause" | "resume" | "stop" | "reset_estop", text: string) =>
+    h("button", { type: "button", "data-command": type, onclick: run(() => ({ type })) }, text);
+
+  container.replaceChildren(
+    h("h2", {}, "Commands ", h("span", { class: "target", id: "command-target" }, "")),
+    form,
+    h(
+      "div",
+      { class: "button-row" },
+      button("pause", "Pause"),
+      button("resume", "Resume"),
+      button("stop", "Stop session"),
+      button("reset_estop", "Reset e-stop"),
+    ),
+    acks,
+  );
+}
+
+export function renderCommandTarget(): void {
+  const el = document.getElementById("command-target");
+  if (el) el.textContent = store.selected ? `→ ${store.selected}` : "(no robot)";
+}
+
+/** The big E-STOP: never disabled; stops every robot this console commands, in parallel. */
+export function buildEstop(button: HTMLButtonElement, acks: () => HTMLElement): void {
+  button.addEventListener("click", () => {
+    const robots = [...store.robots.keys()];
+    const box = acks();
+    if (robots.length === 0) {
+      showAck(box, "error", "E-STOP: no robot known to this console");
+      return;
+    }
+    for (const id of robots) {
+      void sendCommand(id, { type: "estop", reason: "operator E-STOP (dashboard)" }, box);
+    }
+  });
+}

@@ -1,0 +1,61 @@
+// The live event log (newest first, coloured by severity) and the live inspection
+// readings (coloured by the backend's verdict against the session's standard).
+import { h } from "../dom";
+import { formatChainage, formatClock, formatNumber, humanise } from "../format";
+import { store } from "../state";
+
+const SHOWN = 80;
+let eventsDrawn: unknown = null;
+let recordsDrawn: unknown = null;
+
+export function renderEvents(list: HTMLElement): void {
+  const head = store.events[0];
+  if (head === eventsDrawn) return;
+  eventsDrawn = head;
+  list.replaceChildren(
+    ...store.events.slice(0, SHOWN).map((e) =>
+      h(
+        "li",
+        { class: `sev-${e.data.severity ?? "info"}`, "data-event": e.data.event, title: e.t },
+        h("time", {}, formatClock(e.t)),
+        h("span", { class: "sev" }, e.data.severity ?? "info"),
+        h("span", { class: "who" }, e.robot_id),
+        h("span", { class: "what" }, humanise(e.data.event)),
+        h("span", { class: "msg" }, e.data.message || describe(e.data.data)),
+      ),
+    ),
+  );
+  if (store.events.length === 0) list.append(h("li", { class: "empty" }, "No events yet."));
+}
+
+function describe(data: Record<string, unknown> | undefined): string {
+  if (!data) return "";
+  return Object.entries(data)
+    .map(([k, v]) => `${k}=${typeof v === "number" ? +v.toFixed(3) : String(v)}`)
+    .join(" ");
+}
+
+export function renderReadings(body: HTMLElement): void {
+  const rows = store.records.filter((r) => r.data.measurement !== "post_detected");
+  const head = rows[0];
+  if (head === recordsDrawn) return;
+  recordsDrawn = head;
+  body.replaceChildren(
+    ...rows.slice(0, SHOWN).map((r) =>
+      h(
+        "tr",
+        { class: `verdict-${r.verdict ?? "none"}`, "data-measurement": r.data.measurement },
+        h("td", {}, formatClock(r.t)),
+        h("td", {}, r.robot_id),
+        h("td", {}, r.data.post_number ?? "—"),
+        h("td", {}, humanise(r.data.measurement)),
+        h("td", { class: "num" }, formatNumber(r.data.value, 2, r.data.unit === "um" ? "µm" : r.data.unit)),
+        h("td", {}, formatChainage(r.data.chainage_m)),
+        h("td", { class: "verdict" }, r.verdict ?? "—"),
+      ),
+    ),
+  );
+  if (rows.length === 0) {
+    body.append(h("tr", { class: "empty" }, h("td", { colspan: 7 }, "No readings yet.")));
+  }
+}

@@ -1,0 +1,131 @@
+"""The Viser 3D view: a real Viser server on a free port, fed telemetry frames."""
+
+from __future__ import annotations
+
+import httpx
+import pydantic
+import pytest
+
+from backend.viser_scene import MAX_MARKS, MODE_COLOURS, TILE_LENGTH_M, SceneView
+from robot_api import Mode
+from tests.utils.backend_process import free_port
+
+
+def telemetry(**overrides):
+    frame = {
+        "session_id": "s-1",
+        "mode": "tracking",
+        "chainage_m": 37.0,
+        "speed_mps": 0.45,
+        "speed_cmd_mps": 0.5,
+        "range_m": 26.1,
+        "control_distance_m": 25.0,
+        "control_distance_target_m": 25.0,
+        "motor_current_a": 3.2,
+        "battery_soc": 0.8,
+        "leader_chainage_m": 62.0,
+    }
+    return frame | overrides
+
+
+@pytest.fixture(scope="module")
+def scene():
+    view = SceneView("127.0.0.1", free_port())
+    view.start()
+    yield view
+    view.stop()
+
+
+def test_viewer_page_is_served_on_the_reported_url(scene):
+    response = httpx.get(scene.url, timeout=5)
+    assert response.status_code == 200
+    assert "<html" in response.text.lower()
+
+
+def test_rail_scrolls_by_the_chainage_so_the_robot_stays_in_view(scene):
+    scene.update("scroll", telemetry(chainage_m=37.0))
+    assert scene.describe("scroll")["rail_x"] == pytest.approx(-37.0)
+    scene.update("scroll", telemetry(chainage_m=41.5))
+    assert scene.describe("scroll")["rail_x"] == pytest.approx(-41.5)
+
+
+def test_leader_is_placed_ahead_at_its_chainage_and_across_by_the_range(scene):
+    scene.update("lead", telemetry(chainage_m=10.0, leader_chainage_m=35.0))
+    x, y, _ = scene.describe("lead")["leader"]
+    assert x == pytest.approx(25.0)
+    # D = sqrt(range² − x²) = sqrt(26.1² − 25²)
+    assert y == pytest.approx(-((26.1**2 - 25.0**2) ** 0.5))
+
+
+def test_leader_is_hidden_when_its_position_is_unknown(scene):
+    frame = telemetry(range_m=None, control_distance_m=None, leader_chainage_m=None)
+    scene.update("lost", frame)
+    assert scene.describe("lost")["leader"] is None
+
+
+def test_body_colour_and_label_follow_the_mode_and_estop_latch(scene):
+    scene.update("modes", telemetry(mode="tracking"))
+    assert scene.describe("modes")["body_colour"] == MODE_COLOURS[Mode.TRACKING]
+    scene.update("modes", telemetry(mode="estop", estop_latched=True, speed_mps=0.0))
+    shown = scene.describe("modes")
+    assert shown["body_colour"] == MODE_COLOURS[Mode.ESTOP]
+    assert shown["label"] == "modes · estop · 0.00 m/s · E-STOP"
+
+
+def test_guardrail_tiles_follow_the_robot_and_stay_bounded(scene):
+    scene.update("tiles", telemetry(chainage_m=10.0))
+    assert scene.describe("tiles")["tiles"] == [-1, 0, 1]
+    scene.update("tiles", telemetry(chainage_m=5 * TILE_LENGTH_M + 3.0))
+    assert scene.describe("tiles")["tiles"] == [4, 5, 6]
+
+
+def test_reading_marks_are_kept_to_the_newest_few(scene):
+    scene.update("marks", telemetry())
+    for i in range(MAX_MARKS + 5):
+        scene.mark_reading("marks", 4.0 * i, "fail" if i % 2 else "ok")
+    scene.mark_reading("marks", 1.0, None)
+    assert scene.describe("marks")["marks"] == MAX_MARKS
+
+
+def test_unknown_verdict_is_refused_naming_the_allowed_ones(scene):
+    with pytest.raises(ValueError, match=r"verdict must be one of \['fail', 'ok', 'warning'\]"):
+        scene.mark_reading("marks", 1.0, "bad")
+
+
+def test_invalid_telemetry_is_refused_naming_the_field(scene):
+    with pytest.raises(pydantic.ValidationError, match="battery_soc"):
+        scene.update("bad", telemetry(battery_soc=1.5))
+
+
+def test_each_robot_gets_its_own_lane_and_a_freed_lane_is_reused(scene):
+    scene.update("lane-a", telemetry())
+    scene.update("lane-b", telemetry())
+    a, b = scene.describe("lane-a")["lane_y"], scene.describe("lane-b")["lane_y"]
+    assert a != b
+    scene.remove("lane-a")
+    scene.update("lane-c", telemetry())
+    assert scene.describe("lane-c")["lane_y"] == a
+    with pytest.raises(KeyError, match="lane-a"):
+        scene.describe("lane-a")
+
+
+def test_show_route_redraws_with_the_given_post_spacing_and_checks_it(scene):
+    scene.show_route("route", post_spacing_m=2.0)
+    scene.update("route", telemetry(chainage_m=0.0))
+    assert scene.describe("route")["rail_x"] == pytest.approx(0.0)
+    with pytest.raises(ValueError, match=r"post_spacing_m must be in 0\.5\.\.50 m"):
+        scene.show_route("route", post_spacing_m=0.0)
+
+
+def test_stop_releases_the_port():
+    port = free_port()
+    view = SceneView("127.0.0.1", port)
+    view.start()
+    assert view.port == port
+    view.stop()
+    again = SceneView("127.0.0.1", port)
+    again.start()
+    try:
+        assert again.port == port
+    finally:
+        again.stop()

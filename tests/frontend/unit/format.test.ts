@@ -1,0 +1,49 @@
+// Unit tests of the dashboard's pure formatting (run by `npm test` in frontend/).
+import assert from "node:assert/strict";
+import { test } from "node:test";
+import {
+  formatChainage,
+  formatNumber,
+  formatPercent,
+  parseChainage,
+  routeChainage,
+} from "../../../frontend/src/format.ts";
+
+test("chainage is shown as km plus three-digit metres with one decimal", () => {
+  assert.equal(formatChainage(12345.6), "K12+345.6");
+  assert.equal(formatChainage(5.04), "K0+005.0");
+  assert.equal(formatChainage(0), "K0+000.0");
+});
+
+test("chainage rounding carries into the next kilometre", () => {
+  assert.equal(formatChainage(12999.96), "K13+000.0");
+});
+
+test("missing or non-finite chainage shows a dash, not NaN", () => {
+  assert.equal(formatChainage(null), "—");
+  assert.equal(formatChainage(Number.NaN), "—");
+});
+
+test("stake notation and plain metres both parse back to metres", () => {
+  assert.equal(parseChainage("K12+345.6"), 12345.6);
+  assert.equal(parseChainage(" k0+004 "), 4);
+  assert.equal(parseChainage("250.5"), 250.5);
+  assert.equal(parseChainage(formatChainage(98765.4)), 98765.4);
+});
+
+test("malformed chainage is refused with the accepted forms named", () => {
+  assert.throws(() => parseChainage("K1+2000"), /below 1000/);
+  assert.throws(() => parseChainage("twelve"), /K12\+345\.6 or 12345\.6/);
+});
+
+test("odometry adds to the start chainage going up and subtracts going down", () => {
+  assert.equal(routeChainage(100, { start_chainage_m: 12000, direction: "up" }), 12100);
+  assert.equal(routeChainage(100, { start_chainage_m: 12000, direction: "down" }), 11900);
+  assert.equal(routeChainage(100, null), 100);
+});
+
+test("numbers keep their unit and show a dash when missing", () => {
+  assert.equal(formatNumber(0.4567, 2, "m/s"), "0.46 m/s");
+  assert.equal(formatNumber(null, 2, "m/s"), "—");
+  assert.equal(formatPercent(0.874), "87 %");
+});
