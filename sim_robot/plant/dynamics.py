@@ -1,0 +1,345 @@
+"""Longitudinal dynamics of the robot on the rail, with the FOC speed loop.
+
+State: chainage of the body centre, speed, the FOC integrator, the overcurrent
+timer, energy accumulators. Forces (paper eq. 4): hub traction from the FOC torque
+(eq. 7, limited per hub by adhesion), rolling friction with a start-up sliding part
+on the static contact forces (eq. 1–3, 5), scaled by cos(beta) on a grade (eq. 4)
+and loaded by the centripetal force on curves (eq. 12), drag with wind and slope
+resistance (eq. 6), and the splice steps (eq. 13): each axle's wheel rolls over the
+step edge on an arc, its hub's load share resisting with G_L tan(theta); the
+climbing hub has no grip on the edge, so the robot must carry the climb on inertia
+plus the other hub's traction. Too slow, and it stops in the corner, the FOC loop
+winds up to peak torque, the climbing hub spins in place, and the overcurrent
+protection cuts torque after ``overcurrent_trip_s``.
+
+Adaptive stepping: ``fine_step_s`` when an axle is near or on a step, else
+``coarse_step_s``. Semi-implicit Euler; every force's work is booked at the
+sub-step's mean speed, so the energy books close to rounding.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from sim_robot.plant.forces import (
+    aerodynamic_drag,
+    centripetal_load,
+    slope_resistance,
+    step_climb_slope,
+)
+from sim_robot.plant.robot_params import RobotParams
+from sim_robot.plant.route import Route
+
+__all__ = ["EnergyBooks", "RobotDynamics"]
+
+_CORNER_M = 0.002
+"""Tolerance within which an axle at rest counts as pressed into a step's corner."""
+
+
+@dataclass(slots=True)
+class EnergyBooks:
+    """Work done by and against the robot since the start (J)."""
+
+    drive_j: float = 0.0
+    friction_j: float = 0.0
+    drag_j: float = 0.0
+    grade_j: float = 0.0
+    step_j: float = 0.0
+    impact_j: float = 0.0
+    brake_j: float = 0.0
+    electrical_j: float = 0.0
+
+    def residual(self, kinetic_change_j: float) -> float:
+        """Drive work minus every sink minus the kinetic energy gained (≈ 0)."""
+        sinks = (
+            self.friction_j + self.drag_j + self.grade_j + self.step_j + self.impact_j
+        ) + self.brake_j
+        return self.drive_j - sinks - kinetic_change_j
+
+
+class RobotDynamics:
+    """The robot body on the median rail; ``step`` advances it under one set-point."""
+
+    def __init__(
+        self,
+        params: RobotParams,
+        route: Route,
+        headwind: Callable[[float, float], float],
+        chainage_m: float,
+    ) -> None:
+        self.p = params
+        self.route = route
+        self._headwind = headwind
+        half = params.wheelbase_m / 2
+        self._lo = route.start_chainage_m + half
+        self._hi = route.end_chainage_m - half
+        self.chainage_m = min(max(chainage_m, self._lo), self._hi)
+        self.speed_mps = 0.0
+        self.wheel_speed_mps = 0.0
+        self.accel_mps2 = 0.0
+        self.accel_lp_mps2 = 0.0
+        self.torque_nm = 0.0
+        self.current_a = 0.0
+        self.overcurrent = False
+        self.stalled = False
+        self.at_route_end = False
+        self.t_s = 0.0
+        self.energy = EnergyBooks()
+        self.impacts = 0
+        self.wheel_travel_m = 0.0
+        """Surface travel of the hubs (includes slip and spin), for odometry."""
+        self._integral_n = 0.0
+        self._oc_timer_s = 0.0
+        self._wind_mps = 0.0
+        self._joints = [j.position_m for j in route.joints]
+        self._x0 = [
+            math.sqrt(2 * params.wheel_radius_m * j.step_m - j.step_m**2) for j in route.joints
+        ]
+        self._steps = [j.step_m for j in route.joints]
+        contact = params.contact()
+        self._N_static = contact.total
+        self._N_hub = contact.N_L / 2
+        self._kp = params.mass_kg / params.foc_time_constant_s
+        self._ki = self._kp / params.foc_integral_time_s
+        self._t_max = 2 * params.peak_torque_nm
+
+    # -- geometry helpers ------------------------------------------------------
+    def axle_positions(self) -> tuple[float, float]:
+        """(front, rear) axle chainages."""
+        half = self.p.wheelbase_m / 2
+        return self.chainage_m + half, self.chainage_m - half
+
+    def _near_joint(self, axle_m: float) -> int:
+        """Index of the joint whose ramp [J - x0, J] is nearest ahead of/under the axle."""
+        return bisect.bisect_right(self._joints, axle_m)
+
+    def axle_on_step(self, axle_m: float) -> bool:
+        """The axle is on a step's arc, or pressed into its corner."""
+        i = self._near_joint(axle_m)
+        if i >= len(self._joints):
+            return False
+        return self._joints[i] - self._x0[i] - _CORNER_M <= axle_m < self._joints[i]
+
+    def step_height_m(self, axle_m: float) -> float:
+        """Height the axle has climbed over the steps so far (m), for body pitch."""
+        i = self._near_joint(axle_m)
+        h = sum(self._steps[:i])
+        if i < len(self._joints):
+            x = self._joints[i] - axle_m
+            if x < self._x0[i]:
+                r = self.p.wheel_radius_m
+                h += math.sqrt(r * r - x * x) - (r - self._steps[i])
+        return h
+
+    def _ramp(self, axle_m: float) -> tuple[float, float, float]:
+        """(dz/dx, x0, distance to ramp start) for the axle's next step."""
+        i = self._near_joint(axle_m)
+        if i >= len(self._joints):
+            return 0.0, 0.0, math.inf
+        x = self._joints[i] - axle_m
+        x0 = self._x0[i]
+        if x < x0:
+            return step_climb_slope(x, self.p.wheel_radius_m), x0, 0.0
+        return 0.0, x0, x - x0
+
+    # -- stepping --------------------------------------------------------------
+    def step(self, speed_cmd: float, torque_enabled: bool, brake: bool, dt_s: float) -> None:
+        """Advance by ``dt_s`` under one FOC speed set-point (adaptive sub-steps)."""
+        if not torque_enabled:
+            self.overcurrent = False
+            self._oc_timer_s = 0.0
+        self._wind_mps = self._headwind(self.t_s, self.route.heading_at(self.chainage_m))
+        end = self.t_s + dt_s
+        while self.t_s < end - 1e-12:
+            h = min(self._substep(), end - self.t_s)
+            self._advance(speed_cmd, torque_enabled, brake, h)
+            self.t_s += h
+        self.t_s = round(end, 9)
+
+    def _substep(self) -> float:
+        p = self.p
+        reach = abs(self.speed_mps) * p.coarse_step_s + 0.003
+        if self.speed_mps == 0.0:
+            return p.coarse_step_s
+        for axle in self.axle_positions():
+            slope, _x0, gap = self._ramp(axle)
+            if slope > 0.0 or gap < reach:
+                return p.fine_step_s
+            i = self._near_joint(axle)
+            if self.speed_mps < 0.0 and i > 0 and axle - self._joints[i - 1] < reach:
+                return p.fine_step_s
+        return p.coarse_step_s
+
+    def _advance(self, cmd: float, enabled: bool, brake: bool, dt: float) -> None:
+        p, v = self.p, self.speed_mps
+        m, r = p.mass_kg, p.wheel_radius_m
+        s = self.chainage_m
+        beta = math.atan(self.route.grade_at(s))
+        cos_b = math.cos(beta)
+        G = p.weight_n
+        kappa = self.route.curvature_at(s)
+        delta_f = centripetal_load(m, v, 1.0 / abs(kappa)) if kappa else 0.0
+        N_total = self._N_static * cos_b + delta_f
+        N_hub = self._N_hub * cos_b
+        G_axle = 0.5 * G * cos_b
+
+        front, rear = self.axle_positions()
+        ramp_f, x0_f, gap_f = self._ramp(front)
+        ramp_r, x0_r, gap_r = self._ramp(rear)
+        corner_f = v == 0.0 and gap_f < _CORNER_M
+        corner_r = v == 0.0 and gap_r < _CORNER_M
+        climbing_f = ramp_f > 0.0 or corner_f
+        climbing_r = ramp_r > 0.0 or corner_r
+        F_step = G_axle * (ramp_f + ramp_r)
+
+        # FOC speed loop on the hubs' own speed, torque-saturated (stated limit).
+        self.stalled = (
+            enabled
+            and not self.overcurrent
+            and v == 0.0
+            and ((corner_f or corner_r) and cmd > 0.02)
+        )
+        wheel = cmd * p.stall_slip_ratio if self.stalled else self.wheel_speed_mps
+        if enabled and not self.overcurrent:
+            err = cmd - wheel
+            F_dem = self._kp * err + self._integral_n
+            T = F_dem * r
+            saturated = abs(T) > self._t_max
+            if saturated:
+                T = math.copysign(self._t_max, T)
+            if not saturated or err * T < 0:
+                self._integral_n += self._ki * err * dt
+        else:
+            T = 0.0
+            self._integral_n = 0.0
+        F_motor = T / r
+        hub_cap = p.adhesion_mu * N_hub
+        F_hub = max(-hub_cap, min(hub_cap, F_motor / 2))
+        F_drive = F_hub * ((0.0 if climbing_f else 1.0) + (0.0 if climbing_r else 1.0))
+
+        v_rel = v + self._wind_mps
+        F_drag = aerodynamic_drag(p.air_density_kgpm3, p.frontal_area_m2, p.drag_coefficient, v_rel)
+        F_grade = slope_resistance(G, beta)
+        F_applied = F_drive - F_drag - F_grade - F_step
+
+        mu = p.rolling_mu + (p.sliding_mu - p.rolling_mu) * math.exp(-abs(v) / p.stribeck_speed_mps)
+        F_fric = mu * N_total
+        F_brake = p.brake_force_n if brake else 0.0
+        if v == 0.0:
+            hold = F_fric + F_brake
+            if F_applied > 0.0 and (corner_f or corner_r) and F_step == 0.0:
+                hold += G_axle * step_climb_slope(x0_f if corner_f else x0_r, r)
+            if abs(F_applied) <= hold:
+                v_new = 0.0
+            else:
+                v_new = (F_applied - math.copysign(hold, F_applied)) / m * dt
+        else:
+            v_new = v + (F_applied - math.copysign(F_fric + F_brake, v)) / m * dt
+            if v_new * v < 0.0:
+                v_new = 0.0
+        v_mid = 0.5 * (v + v_new)
+        books = self.energy
+        books.drive_j += F_drive * v_mid * dt
+        books.drag_j += F_drag * v_mid * dt
+        books.grade_j += F_grade * v_mid * dt
+        books.step_j += F_step * v_mid * dt
+        ke_change = 0.5 * m * (v_new * v_new - v * v)
+        if v != 0.0 and (v_new == 0.0 or v == 0.0):
+            # Stopped (or started) in this sub-step: friction and brake take the rest.
+            dissipated = F_applied * v_mid * dt - ke_change
+            share = F_brake / (F_fric + F_brake) if F_brake else 0.0
+            books.brake_j += dissipated * share
+            books.friction_j += dissipated * (1.0 - share)
+        else:
+            books.friction_j += F_fric * abs(v_mid) * dt
+            books.brake_j += F_brake * abs(v_mid) * dt
+
+        s_new = s + v_new * dt
+        for axle in (front, rear):
+            v_new, s_new = self._edge_contact(axle, axle + (s_new - s), v_new, s_new, F_drive)
+        if not self._lo <= s_new <= self._hi:
+            s_new = min(max(s_new, self._lo), self._hi)
+            books.friction_j += 0.5 * m * v_new * v_new
+            v_new = 0.0
+            self.at_route_end = True
+        else:
+            self.at_route_end = False
+
+        self.accel_mps2 = (v_new - v) / dt
+        a = min(1.0, dt / p.imu_filter_tau_s)
+        self.accel_lp_mps2 += a * (self.accel_mps2 - self.accel_lp_mps2)
+        self.chainage_m, self.speed_mps = s_new, v_new
+        if self.stalled:
+            self.wheel_speed_mps = wheel
+        elif abs(F_motor / 2) > hub_cap and cmd * F_motor > 0:
+            self.wheel_speed_mps = cmd if abs(cmd) > abs(v_new) else v_new
+        else:
+            self.wheel_speed_mps = v_new
+        self.wheel_travel_m += self.wheel_speed_mps * dt
+        self._protect(T, dt)
+        self._book_electrical(T, wheel, dt)
+
+    def _edge_contact(
+        self, axle_old: float, axle_new: float, v: float, s_new: float, F_drive: float
+    ) -> tuple[float, float]:
+        """An axle meeting a step edge: returns the new (speed, chainage).
+
+        Forward, the wheel hits the edge and the speed into it along the wheel's
+        radius is lost on the axle's half of the mass (speed ratio
+        sqrt(1 - ½ sin²θ0)). Rolling back down the arc against forward drive, the wheel
+        lands in the corner and is pinned there (inelastic).
+        """
+        i = self._near_joint(min(axle_old, axle_new))
+        if i >= len(self._joints) or v == 0.0:
+            return v, s_new
+        edge = self._joints[i] - self._x0[i]
+        ke = 0.5 * self.p.mass_kg * v * v
+        if v > 0.0 and axle_old < edge <= axle_new:
+            sin_t = self._x0[i] / self.p.wheel_radius_m
+            ratio = math.sqrt(1.0 - 0.5 * sin_t * sin_t)
+            self.energy.impact_j += ke * (1.0 - ratio * ratio)
+            self.impacts += 1
+            return v * ratio, s_new
+        if v < 0.0 and axle_new < edge <= axle_old and F_drive > 0.0:
+            self.energy.impact_j += ke
+            return 0.0, s_new + (edge - axle_new)
+        return v, s_new
+
+    def _protect(self, T: float, dt: float) -> None:
+        """Overcurrent protection of the drivers: trip after a sustained overload."""
+        self.torque_nm = T
+        self.current_a = abs(T) / self.p.torque_constant_nm_per_a
+        if self.current_a > self.p.overcurrent_limit_a:
+            self._oc_timer_s += dt
+        else:
+            self._oc_timer_s = max(0.0, self._oc_timer_s - dt)
+        if self._oc_timer_s >= self.p.overcurrent_trip_s:
+            self.overcurrent = True
+            self._integral_n = 0.0
+
+    def _book_electrical(self, T: float, wheel: float, dt: float) -> None:
+        p = self.p
+        mech = T / p.wheel_radius_m * wheel
+        per_motor_a = self.current_a / 2
+        copper = 2 * per_motor_a * per_motor_a * p.phase_resistance_ohm
+        self.energy.electrical_j += (
+            max(mech, 0.0) / p.drive_efficiency + copper + p.idle_power_w
+        ) * dt
+
+    @property
+    def kinetic_energy_j(self) -> float:
+        return 0.5 * self.p.mass_kg * self.speed_mps**2
+
+    @property
+    def battery_soc(self) -> float:
+        return max(0.0, 1.0 - self.energy.electrical_j / (self.p.battery_capacity_wh * 3600.0))
+
+    def pitch_from_steps(self) -> float:
+        """Body pitch (rad) from the axles' different step heights."""
+        front, rear = self.axle_positions()
+        return math.atan(
+            (self.step_height_m(front) - self.step_height_m(rear)) / self.p.wheelbase_m
+        )

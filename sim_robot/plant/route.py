@@ -1,0 +1,184 @@
+"""The route: median-guardrail geometry, the leader's lane, and the guardrail on it.
+
+Chainage is metres along the median guardrail (the robot's rail) from
+``start_chainage_m``. Curvature is piecewise constant (+ left), grade piecewise
+constant (+ up). The emergency lane runs ``lateral_distance_m`` to the right of the
+median rail, so on a curve its radius differs by D and its arc length grows at
+``1 + D kappa`` per metre of chainage: that is where the curve error of the
+triangular tracking model comes from.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sim_robot.plant.guardrail import GuardrailConfig, Joint, Panel, Post, build_guardrail
+
+__all__ = ["Curve", "Grade", "Route", "RouteConfig"]
+
+_GRID_M = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class Curve:
+    """A circular arc of the median guardrail, from ``start_m`` (chainage) on."""
+
+    start_m: float
+    length_m: float
+    radius_m: float
+    direction: str = "left"
+
+    @property
+    def curvature_1pm(self) -> float:
+        """Signed curvature, + left."""
+        return (1.0 if self.direction == "left" else -1.0) / self.radius_m
+
+
+@dataclass(frozen=True, slots=True)
+class Grade:
+    """A stretch of constant grade (rise over run, + up in the direction of travel)."""
+
+    start_m: float
+    length_m: float
+    grade: float
+
+
+@dataclass(frozen=True, slots=True)
+class RouteConfig:
+    """Everything that defines a route; built by :func:`sim_robot.scenario.load_scenario`."""
+
+    length_m: float = 1000.0
+    start_chainage_m: float = 0.0
+    lateral_distance_m: float = 15.0
+    antenna_height_difference_m: float = 0.0
+    """Leader's UWB antenna above the robot's; 0 puts both on one horizontal plane."""
+    curves: tuple[Curve, ...] = ()
+    grades: tuple[Grade, ...] = ()
+    guardrail: GuardrailConfig = field(default_factory=GuardrailConfig)
+
+
+def _piecewise(items, start: float, value) -> tuple[list[float], list[float]]:
+    """Breakpoints and values of a piecewise-constant profile (0 outside the items)."""
+    edges, values = [start], [0.0]
+    for item in sorted(items, key=lambda c: c.start_m):
+        edges += [item.start_m, item.start_m + item.length_m]
+        values += [value(item), 0.0]
+    return edges, values
+
+
+class Route:
+    """Geometry lookups along the median rail, plus its panels, posts and joints."""
+
+    def __init__(self, config: RouteConfig, rng: np.random.Generator) -> None:
+        self.config = config
+        self.start_chainage_m = config.start_chainage_m
+        self.end_chainage_m = config.start_chainage_m + config.length_m
+        self.lateral_distance_m = config.lateral_distance_m
+        self._k_edges, self._k_values = _piecewise(
+            config.curves, self.start_chainage_m, lambda c: c.curvature_1pm
+        )
+        self._g_edges, self._g_values = _piecewise(
+            config.grades, self.start_chainage_m, lambda g: g.grade
+        )
+        self._build_grid()
+        self.panels, self.posts, self.joints = build_guardrail(
+            config.guardrail, self.start_chainage_m, config.length_m, rng
+        )
+        self.joint_positions_m = np.array([j.position_m for j in self.joints])
+        self._post_positions = [p.position_m for p in self.posts]
+        self._panel_starts = [p.start_m for p in self.panels]
+        self._tilt_rad = np.array(
+            [0.0 if p.missing else math.radians(p.tilt_deg) for p in self.posts]
+        )
+
+    # -- profiles ---------------------------------------------------------------
+    def curvature_at(self, chainage_m: float) -> float:
+        """Signed curvature of the median rail (1/m, + left)."""
+        return self._k_values[bisect.bisect_right(self._k_edges, chainage_m) - 1]
+
+    def grade_at(self, chainage_m: float) -> float:
+        """Grade (rise/run, + up) of the rail."""
+        return self._g_values[bisect.bisect_right(self._g_edges, chainage_m) - 1]
+
+    def profile_breaks(self) -> list[float]:
+        """Chainages where curvature or grade change (sorted)."""
+        return sorted(set(self._k_edges[1:] + self._g_edges[1:]))
+
+    # -- geometry ---------------------------------------------------------------
+    def _build_grid(self) -> None:
+        n = math.ceil(self.config.length_m / _GRID_M) + 1
+        s = self.start_chainage_m + np.arange(n) * _GRID_M
+        s[-1] = min(s[-1], self.end_chainage_m + _GRID_M)
+        mid = s[:-1] + _GRID_M / 2
+        kappa = np.array([self.curvature_at(m) for m in mid])
+        grade = np.array([self.grade_at(m) for m in mid])
+        psi = np.concatenate(([0.0], np.cumsum(kappa * _GRID_M)))
+        psi_mid = psi[:-1] + kappa * _GRID_M / 2
+        x = np.concatenate(([0.0], np.cumsum(np.cos(psi_mid) * _GRID_M)))
+        y = np.concatenate(([0.0], np.cumsum(np.sin(psi_mid) * _GRID_M)))
+        z = np.concatenate(([0.0], np.cumsum(grade * _GRID_M)))
+        sigma = np.concatenate(
+            ([0.0], np.cumsum((1.0 + self.lateral_distance_m * kappa) * _GRID_M))
+        )
+        self._s, self._x, self._y, self._z, self._psi, self._sigma = s, x, y, z, psi, sigma
+
+    def heading_at(self, chainage_m: float) -> float:
+        """Heading of the rail (rad, from the start direction, + left)."""
+        return float(np.interp(chainage_m, self._s, self._psi))
+
+    def rail_point(self, chainage_m: float) -> tuple[float, float, float]:
+        """Map position (x east along the start heading, y left, z up) of the rail."""
+        return (
+            float(np.interp(chainage_m, self._s, self._x)),
+            float(np.interp(chainage_m, self._s, self._y)),
+            float(np.interp(chainage_m, self._s, self._z)),
+        )
+
+    def lane_point(self, chainage_m: float) -> tuple[float, float, float]:
+        """Map position of the emergency-lane point abeam ``chainage_m`` (D to the right)."""
+        x, y, z = self.rail_point(chainage_m)
+        psi = self.heading_at(chainage_m)
+        D = self.lateral_distance_m
+        return x + D * math.sin(psi), y - D * math.cos(psi), z
+
+    def lane_path_m(self, chainage_m: float) -> float:
+        """Distance along the emergency lane from the start to abeam ``chainage_m``."""
+        return float(np.interp(chainage_m, self._s, self._sigma))
+
+    def chainage_abeam(self, lane_path_m: float) -> float:
+        """Median-rail chainage abeam a point ``lane_path_m`` along the emergency lane."""
+        return float(np.interp(lane_path_m, self._sigma, self._s))
+
+    # -- guardrail --------------------------------------------------------------
+    def panel_at(self, chainage_m: float) -> Panel:
+        """The panel under ``chainage_m`` (clamped to the route)."""
+        i = bisect.bisect_right(self._panel_starts, chainage_m) - 1
+        return self.panels[min(max(i, 0), len(self.panels) - 1)]
+
+    def nearest_post(self, chainage_m: float) -> Post:
+        """The post (present or missing) nearest ``chainage_m``."""
+        i = bisect.bisect_left(self._post_positions, chainage_m)
+        candidates = [self.posts[j] for j in (i - 1, i) if 0 <= j < len(self.posts)]
+        return min(candidates, key=lambda p: abs(p.position_m - chainage_m))
+
+    def posts_between(self, lo_m: float, hi_m: float) -> list[Post]:
+        """Posts with ``lo_m < position <= hi_m``."""
+        i = bisect.bisect_right(self._post_positions, lo_m)
+        j = bisect.bisect_right(self._post_positions, hi_m)
+        return list(self.posts[i:j])
+
+    def next_joint_index(self, chainage_m: float) -> int:
+        """Index of the first joint at or beyond ``chainage_m`` (len(joints) if none)."""
+        return int(np.searchsorted(self.joint_positions_m, chainage_m, side="left"))
+
+    def joint(self, index: int) -> Joint | None:
+        """Joint by index, or None past the end."""
+        return self.joints[index] if 0 <= index < len(self.joints) else None
+
+    def beam_roll_at(self, chainage_m: float) -> float:
+        """Roll of the beam (rad) from the tilt of the posts either side, interpolated."""
+        return float(np.interp(chainage_m, self._post_positions, self._tilt_rad))

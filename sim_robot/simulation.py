@@ -1,0 +1,64 @@
+"""The simulated robot behind the motion stack's interface.
+
+:class:`SimulatedRobot` owns one :class:`~sim_robot.plant.PlantWorld` built from a
+scenario and speaks only :class:`~sim_robot.control.interfaces.Measurements` and
+:class:`~sim_robot.control.interfaces.MotionCommand` to the controller. It lives
+at the top of the package because the plant may not import the motion stack.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from sim_robot.control.interfaces import Measurements, MotionCommand
+from sim_robot.plant import FaultInjector, InspectionReading, PlantWorld, Route, Truth
+from sim_robot.scenario import Scenario
+
+__all__ = ["SimulatedRobot"]
+
+
+class SimulatedRobot:
+    """Plant + leader + wind + sensors for one scenario, behind the controller's interface."""
+
+    def __init__(self, scenario: Scenario, seed: int | None = None) -> None:
+        self.scenario = scenario
+        self.seed = scenario.seed if seed is None else seed
+        self.world = PlantWorld(scenario.world, self.seed)
+
+    @property
+    def t_s(self) -> float:
+        """Simulated time (s)."""
+        return self.world.t_s
+
+    @property
+    def route(self) -> Route:
+        """Posts, joints, panels, curves, grades, chainage."""
+        return self.world.route
+
+    @property
+    def faults(self) -> FaultInjector:
+        """Arm sensor and drive faults (``faults.uwb_dropout(5.0)`` ...)."""
+        return self.world.faults
+
+    def step(self, command: MotionCommand, dt_s: float) -> None:
+        """Advance the truth by ``dt_s`` under ``command`` (fine sub-steps near joints)."""
+        self.world.step(
+            command.speed_mps,
+            dt_s,
+            torque_enabled=command.torque_enabled,
+            brake=command.brake,
+            measure_coating=command.measure_coating,
+        )
+
+    def measure(self) -> Measurements:
+        """A noisy, possibly faulty sensor sample at ``t_s``."""
+        sample = self.world.sample()
+        return Measurements(**{f.name: getattr(sample, f.name) for f in dataclasses.fields(sample)})
+
+    def truth(self) -> Truth:
+        """Ground truth, for metrics, telemetry and tests only."""
+        return self.world.truth()
+
+    def drain_readings(self) -> list[InspectionReading]:
+        """Inspection readings since the last call."""
+        return self.world.drain_readings()

@@ -1,0 +1,65 @@
+"""SimulatedRobot: the plant behind the controller's Measurements/MotionCommand."""
+
+import math
+
+from sim_robot.control.interfaces import Measurements, MotionCommand
+from sim_robot.scenario import load_scenario
+from sim_robot.simulation import SimulatedRobot
+
+
+def _run(robot: SimulatedRobot, speed: float, seconds: float, dt: float = 0.2):
+    samples = []
+    for _ in range(round(seconds / dt)):
+        robot.step(MotionCommand(speed_mps=speed), dt)
+        samples.append(robot.measure())
+    return samples
+
+
+def test_paper_start_is_side_by_side_with_range_equal_to_lateral_distance():
+    robot = SimulatedRobot(load_scenario("paper"))
+    truth = robot.truth()
+    assert truth.control_distance_m == 0.0
+    assert math.isclose(truth.range_m, 15.0, abs_tol=1e-9)
+    assert truth.lateral_distance_m == 15.0
+
+
+def test_measure_returns_the_controllers_measurements_with_plain_floats():
+    robot = SimulatedRobot(load_scenario("demo"))
+    sample = _run(robot, 0.5, 2.0)[-1]
+    assert isinstance(sample, Measurements)
+    for name in ("wheel_speed_mps", "imu_accel_mps2", "motor_current_a", "battery_soc"):
+        assert type(getattr(sample, name)) is float, name
+
+
+def test_robot_tracks_a_speed_command_and_odometry_follows_truth():
+    robot = SimulatedRobot(load_scenario("paper"))
+    start = robot.truth().robot_chainage_m
+    samples = _run(robot, 0.7, 20.0)
+    truth = robot.truth()
+    assert math.isclose(truth.robot_speed_mps, 0.7, abs_tol=0.02)
+    travelled = truth.robot_chainage_m - start
+    assert math.isclose(samples[-1].odometry_m, travelled, rel_tol=0.01)
+
+
+def test_range_is_the_triangle_of_control_distance_and_lateral_distance_on_a_straight():
+    robot = SimulatedRobot(load_scenario("paper"))
+    _run(robot, 0.2, 30.0)
+    truth = robot.truth()
+    expected = math.hypot(truth.control_distance_m, truth.lateral_distance_m)
+    assert math.isclose(truth.range_m, expected, rel_tol=1e-6)
+    assert truth.control_distance_m > 5.0  # the leader pulled ahead of the slow robot
+
+
+def test_same_seed_gives_the_same_run_and_another_seed_differs():
+    def trace(seed):
+        robot = SimulatedRobot(load_scenario("demo"), seed=seed)
+        return [(m.uwb_range_m, m.wheel_speed_mps) for m in _run(robot, 0.6, 10.0)]
+
+    assert trace(3) == trace(3)
+    assert trace(3) != trace(4)
+
+
+def test_time_advances_by_the_step_without_drift():
+    robot = SimulatedRobot(load_scenario("paper"))
+    _run(robot, 0.0, 100.0)
+    assert robot.t_s == 100.0
