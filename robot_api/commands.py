@@ -68,6 +68,8 @@ class RouteRef(WireModel):
     """Carriageway direction by chainage: ``up`` = increasing."""
     start_chainage_m: Annotated[float, Field(ge=0.0, le=5_000_000.0)]
     """Chainage of the robot's start, metres from the road's origin."""
+    length_m: Annotated[float, Field(gt=0.0, le=200_000.0)]
+    """Length of guardrail to inspect from the start; records carry 0..length_m."""
 
 
 class _CommandBase(WireModel):

@@ -102,6 +102,7 @@ export interface Resume {
 export interface RouteRef {
   direction: "up" | "down";
   highway: string;
+  length_m: number;
   start_chainage_m: number;
 }
 
