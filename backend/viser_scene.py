@@ -17,6 +17,7 @@ Axes: x along the route (increasing odometry), y to the left, z up, metres.
 
 from __future__ import annotations
 
+import logging
 import math
 import threading
 from collections import deque
@@ -28,6 +29,8 @@ import numpy as np
 import viser
 
 from robot_api import Mode, Telemetry
+
+log = logging.getLogger("backend.viser_scene")
 
 __all__ = ["MAX_MARKS", "MODE_COLOURS", "TILE_LENGTH_M", "VERDICT_COLOURS", "SceneView"]
 
@@ -83,6 +86,7 @@ class _RobotNodes:
     lateral_m: float = DEFAULT_LATERAL_M
     label_text: str = ""
     mode: Mode | None = None
+    session_id: str | None = None
     mark_count: int = 0
 
 
@@ -153,11 +157,34 @@ class SceneView:
                 self._remove_nodes(old)
             self._add_robot(robot_id, post_spacing_m)
 
+    def on_frame(self, frame: Mapping[str, Any]) -> None:
+        """Live-hub listener: telemetry moves the robot, judged records are pinned.
+
+        Never raises: a frame the view cannot show is logged and skipped, so the
+        3D view can never disturb the robot links or the dashboards.
+        """
+        if self._server is None:
+            return
+        try:
+            kind = frame.get("type")
+            if kind == "telemetry":
+                self.update(frame["robot_id"], frame["data"])
+            elif kind == "record" and frame.get("verdict"):
+                self.mark_reading(frame["robot_id"], frame["data"]["chainage_m"], frame["verdict"])
+        except Exception:  # the view is best effort; the archive and dashboard have the data
+            log.warning("3D view skipped a %s frame", frame.get("type"), exc_info=True)
+
     def update(self, robot_id: str, telemetry: Telemetry | Mapping[str, Any]) -> None:
         """Move the robot's rail, body, label and leader to one telemetry frame."""
         t = telemetry if isinstance(telemetry, Telemetry) else Telemetry.model_validate(telemetry)
         with self._lock:
             nodes = self._robots.get(robot_id) or self._add_robot(robot_id, 4.0)
+            if t.session_id is not None and t.session_id != nodes.session_id:
+                # A new session restarts odometry: the old session's pins would lie.
+                for mark in nodes.marks:
+                    mark.remove()
+                nodes.marks.clear()
+                nodes.session_id = t.session_id
             self._ensure_tiles(robot_id, nodes, t.chainage_m)
             nodes.rail.position = (-t.chainage_m, 0.0, 0.0)
             if t.mode != nodes.mode:

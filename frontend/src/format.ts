@@ -71,3 +71,12 @@ export function parseChainage(text: string): number {
   if (/^\d+(\.\d+)?$/.test(s)) return Number(s);
   throw new RangeError(`chainage must look like K12+345.6 or 12345.6, got "${text}"`);
 }
+
+/** Inverse of {@link routeChainage}: road chainage → metres driven from the session's start. */
+export function odometryOf(
+  roadM: number,
+  route: { start_chainage_m: number; direction: "up" | "down" } | null | undefined,
+): number {
+  if (!route) return roadM;
+  return route.direction === "down" ? route.start_chainage_m - roadM : roadM - route.start_chainage_m;
+}

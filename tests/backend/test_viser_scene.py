@@ -129,3 +129,21 @@ def test_stop_releases_the_port():
         assert again.port == port
     finally:
         again.stop()
+
+
+def test_live_frames_drive_the_view_and_a_bad_frame_is_skipped(scene):
+    scene.on_frame({"type": "telemetry", "robot_id": "hub", "t": "x", "data": telemetry()})
+    record = {"chainage_m": 30.0, "measurement": "plate_thickness", "value": 2.1}
+    scene.on_frame({"type": "record", "robot_id": "hub", "data": record, "verdict": "fail"})
+    scene.on_frame({"type": "record", "robot_id": "hub", "data": record, "verdict": None})
+    scene.on_frame({"type": "telemetry", "robot_id": "hub", "data": {"mode": "flying"}})
+    shown = scene.describe("hub")
+    assert shown["rail_x"] == pytest.approx(-37.0)
+    assert shown["marks"] == 1
+
+
+def test_a_new_session_clears_the_previous_sessions_pins(scene):
+    scene.update("sess", telemetry(session_id="s-a"))
+    scene.mark_reading("sess", 12.0, "warning")
+    scene.update("sess", telemetry(session_id="s-b", chainage_m=0.0))
+    assert scene.describe("sess")["marks"] == 0

@@ -4,7 +4,8 @@ import { api, ApiError, query } from "../api";
 import type { DefectRow, MeasurementRow, PostRow, SessionSummary } from "../backend-types";
 import { MeasurementKindValues } from "../contract.gen";
 import { h } from "../dom";
-import { formatChainage, formatNumber, humanise, parseChainage } from "../format";
+import { formatChainage, formatNumber, humanise, odometryOf, parseChainage, routeChainage } from "../format";
+import type { RouteRef } from "../contract.gen";
 
 const BY_KEY = "guardrail.engineerName";
 
@@ -31,6 +32,9 @@ function verdictCell(v: string | null | undefined): HTMLElement {
 
 export class ArchiveView {
   private selected: string | null = null;
+  private summaries = new Map<string, SessionSummary>();
+  /** The open session's route: records carry odometry, the engineer reads road chainage. */
+  private route: RouteRef | null = null;
   private readonly sessionsBox = h("div", { id: "archive-sessions" });
   private readonly detailBox = h("div", { id: "archive-detail" });
   private readonly robotFilter = h("input", { name: "robot_id", placeholder: "all robots", size: 10 });
@@ -68,6 +72,7 @@ export class ArchiveView {
       const res = await api.get<{ data: SessionSummary[] }>(
         `/api/sessions${query({ robot_id: this.robotFilter.value.trim(), limit: 50 })}`,
       );
+      this.summaries = new Map(res.data.map((s) => [s.session_id, s]));
       const rows = res.data.map((s) =>
         h(
           "tr",
@@ -102,6 +107,7 @@ export class ArchiveView {
 
   async openSession(sessionId: string): Promise<void> {
     this.selected = sessionId;
+    this.route = this.summaries.get(sessionId)?.route ?? null;
     for (const tr of this.sessionsBox.querySelectorAll<HTMLElement>("tr[data-session]")) {
       tr.classList.toggle("selected", tr.dataset.session === sessionId);
     }
@@ -123,13 +129,17 @@ export class ArchiveView {
     void this.loadEvents(sessionId, events);
   }
 
+  private stake(odometryM: number): string {
+    return formatChainage(routeChainage(odometryM, this.route));
+  }
+
   private buildMeasurements(sessionId: string, box: HTMLElement): void {
     const kind = h("select", { name: "kind" }, h("option", { value: "" }, "any kind"),
       ...MeasurementKindValues.map((k) => h("option", { value: k }, humanise(k))));
     const verdict = h("select", { name: "verdict" }, h("option", { value: "" }, "any verdict"),
       ...["ok", "warning", "fail"].map((v) => h("option", { value: v }, v)));
-    const chMin = h("input", { name: "chainage_min", placeholder: "from K0+000", size: 9 });
-    const chMax = h("input", { name: "chainage_max", placeholder: "to K0+400", size: 9 });
+    const chMin = h("input", { name: "chainage_min", placeholder: "from K12+000", size: 9 });
+    const chMax = h("input", { name: "chainage_max", placeholder: "to K12+400", size: 9 });
     const postMin = h("input", { name: "post_min", type: "number", min: 0, placeholder: "post ≥", style: "width:6em" });
     const postMax = h("input", { name: "post_max", type: "number", min: 0, placeholder: "post ≤", style: "width:6em" });
     const csv = h("a", { class: "button", id: "csv-link", download: `${sessionId}.csv` }, "Download CSV");
@@ -139,12 +149,16 @@ export class ArchiveView {
     let next: string | null = null;
 
     const filters = (): Record<string, string> => {
-      const chainage = (input: HTMLInputElement) => (input.value.trim() ? String(parseChainage(input.value)) : "");
+      // The engineer types road chainage; the archive filters on odometry from the start.
+      const odo = (input: HTMLInputElement) =>
+        input.value.trim() ? odometryOf(parseChainage(input.value), this.route) : null;
+      let [lo, hi] = [odo(chMin), odo(chMax)];
+      if (this.route?.direction === "down") [lo, hi] = [hi, lo];
       return {
         kind: kind.value,
         verdict: verdict.value,
-        chainage_min: chainage(chMin),
-        chainage_max: chainage(chMax),
+        chainage_min: lo == null ? "" : String(lo),
+        chainage_max: hi == null ? "" : String(hi),
         post_min: postMin.value,
         post_max: postMax.value,
       };
@@ -170,7 +184,7 @@ export class ArchiveView {
         const rows = res.data.map((m) =>
           h("tr", { class: `verdict-${m.verdict ?? "none"}` },
             h("td", {}, m.post_number ?? "—"),
-            h("td", {}, formatChainage(m.chainage_m)),
+            h("td", {}, this.stake(m.chainage_m)),
             h("td", {}, humanise(m.measurement)),
             h("td", { class: "num" }, formatNumber(m.value, 2, m.unit === "um" ? "µm" : m.unit)),
             h("td", {}, m.sensor),
@@ -211,7 +225,7 @@ export class ArchiveView {
           res.data.map((p) =>
             h("tr", { class: `verdict-${p.verdict ?? "none"}` },
               h("td", {}, p.post_number),
-              h("td", {}, formatChainage(p.chainage_m)),
+              h("td", {}, this.stake(p.chainage_m)),
               h("td", { class: "num" }, formatNumber(p.plate_thickness_mm, 2)),
               h("td", { class: "num" }, formatNumber(p.coating_thickness_um, 0)),
               h("td", { class: "num" }, formatNumber(p.centre_height_mm, 0)),
@@ -262,7 +276,7 @@ export class ArchiveView {
         paint(d);
         return h("tr", { class: `severity-${d.severity}` },
           h("td", {}, d.post_number ?? "—"),
-          h("td", {}, formatChainage(d.chainage_m ?? null)),
+          h("td", {}, d.chainage_m == null ? "—" : this.stake(d.chainage_m)),
           h("td", {}, humanise(d.kind)),
           h("td", {}, d.severity),
           h("td", {}, d.message ?? (d.value != null ? formatNumber(d.value, 2, d.unit ?? "") : "")),

@@ -36,6 +36,12 @@ export async function sendCommand(robotId: string, body: CommandBody, box: HTMLE
   }
 }
 
+function positive(text: string, name: string): number {
+  const value = Number(text);
+  if (!Number.isFinite(value) || value <= 0) throw new RangeError(`${name} must be a positive number of metres, got "${text}"`);
+  return value;
+}
+
 function field(label: string, input: HTMLElement): HTMLElement {
   return h("label", {}, h("span", {}, label), input);
 }
@@ -51,6 +57,7 @@ export function buildCommandPanel(container: HTMLElement): void {
     h("option", { value: "down" }, "down (decreasing)"),
   );
   const start = h("input", { name: "start_chainage", value: "K12+000.0", size: 10 });
+  const length = h("input", { name: "length_m", type: "number", value: 400, min: 1, step: 1, style: "width:6em" });
   const profile = h(
     "select",
     { name: "standard_profile" },
@@ -89,6 +96,7 @@ export function buildCommandPanel(container: HTMLElement): void {
             highway: highway.value.trim(),
             direction: direction.value as "up" | "down",
             start_chainage_m: parseChainage(start.value),
+            length_m: positive(length.value, "length"),
           },
         }))();
       },
@@ -97,6 +105,7 @@ export function buildCommandPanel(container: HTMLElement): void {
     field("Highway", highway),
     field("Direction", direction),
     field("Start chainage", start),
+    field("Length m", length),
     field("Standard", profile),
     h("button", { type: "submit", class: "primary", "data-command": "start_session" }, "Start session"),
   );

@@ -1,7 +1,8 @@
 // The live event log (newest first, coloured by severity) and the live inspection
 // readings (coloured by the backend's verdict against the session's standard).
 import { h } from "../dom";
-import { formatChainage, formatClock, formatNumber, humanise } from "../format";
+import { formatChainage, formatClock, formatNumber, humanise, routeChainage } from "../format";
+import { routeOf } from "../session-routes";
 import { store } from "../state";
 
 const SHOWN = 80;
@@ -35,6 +36,11 @@ function describe(data: Record<string, unknown> | undefined): string {
     .join(" ");
 }
 
+function redraw(): void {
+  recordsDrawn = null;
+  store.changed();
+}
+
 export function renderReadings(body: HTMLElement): void {
   const rows = store.records.filter((r) => r.data.measurement !== "post_detected");
   const head = rows[0];
@@ -46,16 +52,19 @@ export function renderReadings(body: HTMLElement): void {
         "tr",
         { class: `verdict-${r.verdict ?? "none"}`, "data-measurement": r.data.measurement },
         h("td", {}, formatClock(r.t)),
-        h("td", {}, r.robot_id),
-        h("td", {}, r.data.post_number ?? "—"),
+        h(
+          "td",
+          { title: r.robot_id },
+          `${store.robots.size > 1 ? `${r.robot_id} ` : ""}${r.data.post_number == null ? "—" : `#${r.data.post_number}`}`,
+        ),
         h("td", {}, humanise(r.data.measurement)),
         h("td", { class: "num" }, formatNumber(r.data.value, 2, r.data.unit === "um" ? "µm" : r.data.unit)),
-        h("td", {}, formatChainage(r.data.chainage_m)),
+        h("td", {}, formatChainage(routeChainage(r.data.chainage_m, routeOf(r.data.session_id, redraw)))),
         h("td", { class: "verdict" }, r.verdict ?? "—"),
       ),
     ),
   );
   if (rows.length === 0) {
-    body.append(h("tr", { class: "empty" }, h("td", { colspan: 7 }, "No readings yet.")));
+    body.append(h("tr", { class: "empty" }, h("td", { colspan: 6 }, "No readings yet.")));
   }
 }

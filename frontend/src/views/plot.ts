@@ -40,7 +40,7 @@ export function renderPlot(canvas: HTMLCanvasElement): void {
 
   const samples: Sample[] = (store.selected && store.history.get(store.selected)) || [];
   const left = 44;
-  const right = w - 44;
+  const right = w - 58;
   const top = 18;
   const bottom = hgt - 20;
   const now = performance.now();
@@ -97,8 +97,8 @@ export function renderPlot(canvas: HTMLCanvasElement): void {
   ctx.fillText(`${dHi.toFixed(1)} m`, 2, top + 4);
   ctx.fillText(`${dLo.toFixed(1)} m`, 2, bottom);
   ctx.fillStyle = COLOURS.speed;
-  ctx.fillText(`${vHi.toFixed(2)}`, right + 4, top + 4);
-  ctx.fillText(`${vLo.toFixed(2)} m/s`, right + 2, bottom);
+  ctx.fillText(`${vHi.toFixed(2)} m/s`, right + 4, top + 4);
+  ctx.fillText(`${vLo.toFixed(2)} m/s`, right + 4, bottom);
   ctx.fillStyle = COLOURS.text;
   ctx.fillText("control distance — / target - -   (left)      speed — / command - -   (right)", left + 6, top - 5);
 }

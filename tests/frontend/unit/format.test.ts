@@ -5,6 +5,7 @@ import {
   formatChainage,
   formatNumber,
   formatPercent,
+  odometryOf,
   parseChainage,
   routeChainage,
 } from "../../../frontend/src/format.ts";
@@ -46,4 +47,12 @@ test("numbers keep their unit and show a dash when missing", () => {
   assert.equal(formatNumber(0.4567, 2, "m/s"), "0.46 m/s");
   assert.equal(formatNumber(null, 2, "m/s"), "—");
   assert.equal(formatPercent(0.874), "87 %");
+});
+
+test("road chainage converts back to odometry in either direction", () => {
+  const up = { start_chainage_m: 12000, direction: "up" as const };
+  const down = { start_chainage_m: 12000, direction: "down" as const };
+  assert.equal(odometryOf(12100, up), 100);
+  assert.equal(odometryOf(11900, down), 100);
+  assert.equal(odometryOf(routeChainage(37.5, down), down), 37.5);
 });
