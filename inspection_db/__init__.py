@@ -1,0 +1,104 @@
+"""The inspection archive: every record a robot sent, once, and the bad posts of a road, fast.
+
+Typical use by the backend::
+
+    engine = make_engine()            # GUARDRAIL_ARCHIVE_URL, default SQLite file
+    upgrade(engine)                   # Alembic migrations to head
+    route = ensure_route(engine, highway_code="G4", direction="up",
+                         chainage_origin_m=12_000.0, length_m=2_000.0)
+    session = create_session(engine, robot_id="r1", route_id=route.id,
+                             parameters={"nominal_thickness_mm": 4.0})
+    result = ingest(engine, batch)    # IngestMeasurement / IngestEvent / IngestTelemetry
+    ack(result.highest_seq("r1", boot_id))
+
+See docs/archive.md for the schema, the engine settings and the rules.
+"""
+
+from inspection_db.audit import (
+    CommandAuditRow,
+    list_command_audit,
+    record_command,
+    record_command_answer,
+)
+from inspection_db.defects import DefectPage, DefectRow, acknowledge_defect, list_defects
+from inspection_db.engine import make_engine
+from inspection_db.errors import ArchiveError, Conflict, InvalidInput, NotFound, RuleFileError
+from inspection_db.ingestion import IngestResult, Rejection, ingest, last_committed_seq
+from inspection_db.migrate import upgrade
+from inspection_db.queries import (
+    TELEMETRY_FIELDS,
+    MeasurementPage,
+    MeasurementRow,
+    PostRow,
+    TelemetryBucket,
+    find_measurements,
+    per_post_table,
+    telemetry_buckets,
+)
+from inspection_db.records import (
+    MEASUREMENT_UNITS,
+    REJECTED_RECORD_EVENT,
+    IngestEvent,
+    IngestMeasurement,
+    IngestTelemetry,
+)
+from inspection_db.rules import DEFAULT_PROFILE, StandardProfile, load_profile, profile_names
+from inspection_db.sessions import (
+    RouteInfo,
+    SessionSummary,
+    add_posts,
+    create_session,
+    end_session,
+    ensure_route,
+    get_session,
+    list_sessions,
+)
+from inspection_db.settings import ArchiveSettings
+
+__all__ = [
+    "DEFAULT_PROFILE",
+    "MEASUREMENT_UNITS",
+    "REJECTED_RECORD_EVENT",
+    "TELEMETRY_FIELDS",
+    "ArchiveError",
+    "ArchiveSettings",
+    "CommandAuditRow",
+    "Conflict",
+    "DefectPage",
+    "DefectRow",
+    "IngestEvent",
+    "IngestMeasurement",
+    "IngestResult",
+    "IngestTelemetry",
+    "InvalidInput",
+    "MeasurementPage",
+    "MeasurementRow",
+    "NotFound",
+    "PostRow",
+    "Rejection",
+    "RouteInfo",
+    "RuleFileError",
+    "SessionSummary",
+    "StandardProfile",
+    "TelemetryBucket",
+    "acknowledge_defect",
+    "add_posts",
+    "create_session",
+    "end_session",
+    "ensure_route",
+    "find_measurements",
+    "get_session",
+    "ingest",
+    "last_committed_seq",
+    "list_command_audit",
+    "list_defects",
+    "list_sessions",
+    "load_profile",
+    "make_engine",
+    "per_post_table",
+    "profile_names",
+    "record_command",
+    "record_command_answer",
+    "telemetry_buckets",
+    "upgrade",
+]

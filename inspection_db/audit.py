@@ -1,0 +1,152 @@
+"""The command audit log: written before a command goes to the robot, completed with its answer.
+
+The backend calls :func:`record_command` first, so an attempted command is on record even if
+the robot never answers, then :func:`record_command_answer` with the robot's ack.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import Engine, select, update
+
+from inspection_db.dialect_insert import insert_ignoring_duplicates
+from inspection_db.errors import Conflict, InvalidInput, NotFound
+from inspection_db.models import CommandAudit, Robot
+
+__all__ = ["CommandAuditRow", "list_command_audit", "record_command", "record_command_answer"]
+
+_FIELDS = (
+    "id",
+    "robot_id",
+    "issued_by",
+    "command",
+    "command_id",
+    "arguments",
+    "sent_at",
+    "answered_at",
+    "accepted",
+    "reason",
+    "answer",
+)
+
+
+@dataclass(frozen=True, slots=True)
+class CommandAuditRow:
+    """Who sent which command to which robot, when, and what the robot said."""
+
+    id: int
+    robot_id: str
+    issued_by: str
+    command: str
+    command_id: str | None
+    arguments: dict[str, Any]
+    sent_at: datetime
+    answered_at: datetime | None
+    accepted: bool | None
+    reason: str | None
+    answer: dict[str, Any] | None
+
+
+def _when(value: datetime | None, name: str) -> datetime:
+    when = value or datetime.now(UTC)
+    if when.tzinfo is None or when.utcoffset() is None:
+        raise InvalidInput(f"{name} must be a datetime with a UTC offset, got {when!r}")
+    return when
+
+
+def _json(value: Mapping[str, Any], name: str) -> dict[str, Any]:
+    try:
+        json.dumps(value, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInput(f"{name} must be finite JSON: {exc}") from exc
+    return dict(value)
+
+
+def record_command(
+    engine: Engine,
+    *,
+    robot_id: str,
+    issued_by: str,
+    command: str,
+    arguments: Mapping[str, Any] | None = None,
+    command_id: str | None = None,
+    sent_at: datetime | None = None,
+) -> int:
+    """Write the audit row of a command about to be sent; returns its id."""
+    for name, value in (("robot_id", robot_id), ("issued_by", issued_by), ("command", command)):
+        if not isinstance(value, str) or not 1 <= len(value) <= 64:
+            raise InvalidInput(f"{name} must be a string of 1..64 characters, got {value!r}")
+    when = _when(sent_at, "sent_at")
+    row = {
+        "robot_id": robot_id,
+        "issued_by": issued_by,
+        "command": command,
+        "command_id": command_id,
+        "arguments": _json(arguments or {}, "arguments"),
+        "sent_at": when,
+    }
+    with engine.begin() as conn:
+        insert_ignoring_duplicates(
+            conn, Robot.__table__, [{"robot_id": robot_id, "first_seen_at": when}], ("robot_id",)
+        )
+        return int(
+            conn.execute(CommandAudit.__table__.insert().values(**row)).inserted_primary_key[0]
+        )
+
+
+def record_command_answer(
+    engine: Engine,
+    audit_id: int,
+    *,
+    accepted: bool,
+    reason: str | None = None,
+    answer: Mapping[str, Any] | None = None,
+    answered_at: datetime | None = None,
+) -> CommandAuditRow:
+    """Complete an audit row with the robot's answer (accepted, or refused and why)."""
+    when = _when(answered_at, "answered_at")
+    values = {
+        "accepted": bool(accepted),
+        "reason": reason,
+        "answer": None if answer is None else _json(answer, "answer"),
+        "answered_at": when,
+    }
+    with engine.begin() as conn:
+        changed = conn.execute(
+            update(CommandAudit)
+            .where(CommandAudit.id == audit_id, CommandAudit.answered_at.is_(None))
+            .values(**values)
+        ).rowcount
+        row = conn.execute(
+            select(*(getattr(CommandAudit, f) for f in _FIELDS)).where(CommandAudit.id == audit_id)
+        ).first()
+    if row is None:
+        raise NotFound(f"no command audit row with id {audit_id}")
+    if changed == 0:
+        raise Conflict(f"command audit row {audit_id} already has an answer")
+    return CommandAuditRow(*row)
+
+
+def list_command_audit(
+    engine: Engine,
+    *,
+    robot_id: str | None = None,
+    before_id: int | None = None,
+    limit: int = 100,
+) -> list[CommandAuditRow]:
+    """Audit rows, newest first; pass the last id as ``before_id`` for the next page."""
+    if not 1 <= limit <= 1000:
+        raise InvalidInput(f"limit must be in 1..1000, got {limit}")
+    query = select(*(getattr(CommandAudit, f) for f in _FIELDS))
+    if robot_id is not None:
+        query = query.where(CommandAudit.robot_id == robot_id)
+    if before_id is not None:
+        query = query.where(CommandAudit.id < before_id)
+    query = query.order_by(CommandAudit.id.desc()).limit(limit)
+    with engine.connect() as conn:
+        return [CommandAuditRow(*row) for row in conn.execute(query)]

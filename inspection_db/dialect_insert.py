@@ -1,0 +1,104 @@
+"""``INSERT … ON CONFLICT DO NOTHING`` in the dialect of the connection.
+
+Two paths. :func:`insert_ignoring_duplicates` goes through SQLAlchemy's type processing and
+suits the small tables. :func:`insert_rows_ignoring_duplicates` is the bulk path for
+measurements and defects: one statement compiled per table, rows as plain tuples straight to
+the driver's ``executemany``; it is what makes ingest reach tens of thousands of rows a second,
+and it requires values already in driver form (see :func:`driver_time`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from datetime import UTC, datetime
+from functools import cache
+from typing import Any
+
+from sqlalchemy import Connection, Table
+from sqlalchemy.dialects import postgresql, sqlite
+
+__all__ = ["driver_time", "insert_ignoring_duplicates", "insert_rows_ignoring_duplicates"]
+
+
+def insert_ignoring_duplicates(
+    conn: Connection, table: Table, rows: Sequence[dict[str, Any]], key: Sequence[str]
+) -> None:
+    """Insert ``rows`` (one executemany); rows whose ``key`` is already stored are skipped."""
+    if not rows:
+        return
+    insert = postgresql.insert if conn.dialect.name == "postgresql" else sqlite.insert
+    conn.execute(insert(table).on_conflict_do_nothing(index_elements=list(key)), rows)
+
+
+@cache
+def _bulk_sql(dialect: str, table: str, columns: tuple[str, ...], key: tuple[str, ...]) -> str:
+    marker = "%s" if dialect == "postgresql" else "?"
+    return (
+        f"INSERT INTO {table} ({', '.join(columns)}) "
+        f"VALUES ({', '.join([marker] * len(columns))}) "
+        f"ON CONFLICT ({', '.join(key)}) DO NOTHING"
+    )
+
+
+def insert_rows_ignoring_duplicates(
+    conn: Connection,
+    table: Table,
+    columns: Sequence[str],
+    rows: Sequence[tuple[Any, ...]],
+    key: Sequence[str],
+) -> None:
+    """Bulk insert of tuples in ``columns`` order, values already converted for the driver."""
+    if not rows:
+        return
+    if conn.dialect.name == "postgresql":
+        _copy_then_insert(conn, table.name, tuple(columns), rows, tuple(key))
+        return
+    sql = _bulk_sql(conn.dialect.name, table.name, tuple(columns), tuple(key))
+    conn.exec_driver_sql(sql, list(rows))
+
+
+def _copy_then_insert(
+    conn: Connection,
+    table: str,
+    columns: tuple[str, ...],
+    rows: Sequence[tuple[Any, ...]],
+    key: tuple[str, ...],
+) -> None:
+    """PostgreSQL: COPY into a session-local staging table, then one INSERT … SELECT.
+
+    COPY streams rows without a round trip each, which ``executemany`` cannot; the staging
+    table lives in the connection (``pg_temp``) and empties itself at commit.
+    """
+    staging = f"_staging_{table}"
+    names = ", ".join(columns)
+    cursor = conn.connection.driver_connection.cursor()
+    try:
+        cursor.execute(
+            f"CREATE TEMP TABLE IF NOT EXISTS {staging} ON COMMIT DELETE ROWS AS "
+            f"SELECT {names} FROM {table} WITH NO DATA"
+        )
+        with cursor.copy(f"COPY {staging} ({names}) FROM STDIN") as copy:
+            for row in rows:
+                copy.write_row(row)
+        cursor.execute(
+            f"INSERT INTO {table} ({names}) SELECT {names} FROM {staging} "
+            f"ON CONFLICT ({', '.join(key)}) DO NOTHING"
+        )
+        cursor.execute(f"TRUNCATE {staging}")
+    finally:
+        cursor.close()
+
+
+def _sqlite_time(value: datetime) -> str:
+    if value.tzinfo is not UTC:
+        value = value.astimezone(UTC)
+    return value.replace(tzinfo=None).isoformat(sep=" ", timespec="microseconds")
+
+
+def driver_time(conn: Connection) -> Callable[[datetime], Any]:
+    """How an aware datetime is passed to this connection's driver, as the ORM would store it.
+
+    SQLite keeps UTC text in SQLAlchemy's format (so the text sorts as time does);
+    psycopg takes the aware datetime itself.
+    """
+    return _sqlite_time if conn.dialect.name == "sqlite" else (lambda value: value)

@@ -1,0 +1,37 @@
+"""Building and upgrading the schema with the package's Alembic migrations."""
+
+from __future__ import annotations
+
+from importlib import resources
+
+from alembic import command
+from alembic.config import Config
+from sqlalchemy import Engine
+
+from inspection_db.engine import make_engine
+
+__all__ = ["alembic_config", "upgrade"]
+
+
+def alembic_config() -> Config:
+    """The Alembic configuration of ``inspection_db/alembic.ini`` (scripts in the package)."""
+    ini = resources.files("inspection_db").joinpath("alembic.ini")
+    config = Config(str(ini))
+    config.set_main_option("script_location", str(resources.files("inspection_db") / "migrations"))
+    return config
+
+
+def upgrade(target: str | Engine | None = None, revision: str = "head") -> None:
+    """Migrate the archive at ``target`` (URL, engine, or the env URL) to ``revision``.
+
+    The backend calls this at start-up; an archive already at head is left as it is.
+    """
+    engine = target if isinstance(target, Engine) else make_engine(target)
+    config = alembic_config()
+    try:
+        with engine.begin() as connection:
+            config.attributes["connection"] = connection
+            command.upgrade(config, revision)
+    finally:
+        if not isinstance(target, Engine):
+            engine.dispose()

@@ -1,0 +1,254 @@
+"""Reading the archive: measurements page by page, the per-post table, the telemetry track.
+
+Pages use keyset pagination on (chainage_m, id), the order of the
+``(session_id, chainage_m, id)`` index, so page 1000 costs what page 1 costs. The cursor is an
+opaque string: pass ``page.next_cursor`` back as ``after`` for the next page.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import Engine, case, func, or_, select
+
+from inspection_db.errors import InvalidInput
+from inspection_db.models import Defect, Measurement, TelemetrySample
+from inspection_db.records import MEASUREMENT_UNITS
+from inspection_db.rules import VERDICTS
+
+__all__ = [
+    "TELEMETRY_FIELDS",
+    "MeasurementPage",
+    "MeasurementRow",
+    "PostRow",
+    "TelemetryBucket",
+    "find_measurements",
+    "per_post_table",
+    "telemetry_buckets",
+]
+
+TELEMETRY_FIELDS = (
+    "chainage_m",
+    "speed_mps",
+    "speed_cmd_mps",
+    "range_m",
+    "control_distance_m",
+    "control_distance_target_m",
+    "motor_current_a",
+    "battery_soc",
+)
+_MAX_PAGE = 1000
+
+
+@dataclass(frozen=True, slots=True)
+class MeasurementRow:
+    """One stored measurement with its verdict."""
+
+    id: int
+    robot_id: str
+    boot_id: str
+    seq: int
+    session_id: str
+    t: datetime
+    kind: str
+    value: float
+    unit: str
+    chainage_m: float
+    post_number: int | None
+    sensor: str
+    quality: float
+    verdict: str
+    rule_id: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class MeasurementPage:
+    """A page of measurements in chainage order; ``next_cursor`` is None on the last page."""
+
+    items: list[MeasurementRow]
+    next_cursor: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class PostRow:
+    """One post of a session: the worst reading of each kind and the worst verdict."""
+
+    post_number: int
+    chainage_m: float
+    plate_thickness_mm_min: float | None
+    coating_thickness_um_min: float | None
+    centre_height_mm_min: float | None
+    centre_height_mm_max: float | None
+    post_tilt_deg_max_abs: float | None
+    detected: bool
+    measurements: int
+    defects: int
+    verdict: str
+
+
+@dataclass(frozen=True, slots=True)
+class TelemetryBucket:
+    """Telemetry of one time bucket: count, and min and max of each field (None if no data)."""
+
+    start: datetime
+    samples: int
+    minimum: dict[str, float | None]
+    maximum: dict[str, float | None]
+
+
+def _cursor(row: MeasurementRow) -> str:
+    return f"{row.chainage_m!r}/{row.id}"
+
+
+def _parse_cursor(cursor: str) -> tuple[float, int]:
+    try:
+        chainage_text, id_text = cursor.split("/")
+        return float(chainage_text), int(id_text)
+    except (AttributeError, ValueError) as exc:
+        raise InvalidInput(
+            f"after must be a cursor returned by a previous page, got {cursor!r}"
+        ) from exc
+
+
+def _check_choice(name: str, value: str | None, allowed: Sequence[str]) -> None:
+    if value is not None and value not in allowed:
+        raise InvalidInput(f"{name} must be one of {tuple(allowed)}, got {value!r}")
+
+
+def find_measurements(
+    engine: Engine,
+    session_id: str,
+    *,
+    chainage_min_m: float | None = None,
+    chainage_max_m: float | None = None,
+    post_min: int | None = None,
+    post_max: int | None = None,
+    kind: str | None = None,
+    verdict: str | None = None,
+    after: str | None = None,
+    limit: int = 100,
+) -> MeasurementPage:
+    """A session's measurements filtered by chainage, post range, kind and verdict (inclusive)."""
+    if not 1 <= limit <= _MAX_PAGE:
+        raise InvalidInput(f"limit must be in 1..{_MAX_PAGE}, got {limit}")
+    _check_choice("kind", kind, tuple(MEASUREMENT_UNITS))
+    _check_choice("verdict", verdict, VERDICTS)
+    m = Measurement
+    query = select(*(getattr(m, f) for f in MeasurementRow.__slots__)).where(
+        m.session_id == session_id
+    )
+    if chainage_min_m is not None:
+        query = query.where(m.chainage_m >= chainage_min_m)
+    if chainage_max_m is not None:
+        query = query.where(m.chainage_m <= chainage_max_m)
+    if post_min is not None:
+        query = query.where(m.post_number >= post_min)
+    if post_max is not None:
+        query = query.where(m.post_number <= post_max)
+    if kind is not None:
+        query = query.where(m.kind == kind)
+    if verdict is not None:
+        query = query.where(m.verdict == verdict)
+    if after is not None:
+        c, i = _parse_cursor(after)
+        query = query.where(m.chainage_m >= c, or_(m.chainage_m > c, m.id > i))
+    query = query.order_by(m.chainage_m, m.id).limit(limit + 1)
+    with engine.connect() as conn:
+        rows = [MeasurementRow(*row) for row in conn.execute(query)]
+    more = len(rows) > limit
+    items = rows[:limit]
+    return MeasurementPage(items=items, next_cursor=_cursor(items[-1]) if more else None)
+
+
+def per_post_table(engine: Engine, session_id: str) -> list[PostRow]:
+    """One row per post number of a session, in post order (one grouped query)."""
+    m = Measurement
+
+    def of_kind(kind: str, expr: Any = None) -> Any:
+        return case((m.kind == kind, m.value if expr is None else expr))
+
+    rank = case((m.verdict == "fail", 2), (m.verdict == "warning", 1), else_=0)
+    defects = (
+        select(Defect.post_number, func.count().label("n"))
+        .where(Defect.session_id == session_id, Defect.post_number.is_not(None))
+        .group_by(Defect.post_number)
+        .subquery()
+    )
+    grouped = (
+        select(
+            m.post_number,
+            func.min(m.chainage_m),
+            func.min(of_kind("plate_thickness")),
+            func.min(of_kind("coating_thickness")),
+            func.min(of_kind("centre_height")),
+            func.max(of_kind("centre_height")),
+            func.max(of_kind("post_tilt", func.abs(m.value))),
+            func.max(case((m.kind == "post_detected", 1), else_=0)),
+            func.count(),
+            func.max(rank),
+        )
+        .where(m.session_id == session_id, m.post_number.is_not(None))
+        .group_by(m.post_number)
+        .subquery()
+    )
+    query = (
+        select(grouped, func.coalesce(defects.c.n, 0))
+        .outerjoin(defects, defects.c.post_number == grouped.c.post_number)
+        .order_by(grouped.c.post_number)
+    )
+    with engine.connect() as conn:
+        rows = conn.execute(query).all()
+    return [
+        PostRow(
+            post_number=r[0],
+            chainage_m=r[1],
+            plate_thickness_mm_min=r[2],
+            coating_thickness_um_min=r[3],
+            centre_height_mm_min=r[4],
+            centre_height_mm_max=r[5],
+            post_tilt_deg_max_abs=r[6],
+            detected=bool(r[7]),
+            measurements=r[8],
+            defects=r[10],
+            verdict=VERDICTS[r[9]],
+        )
+        for r in rows
+    ]
+
+
+def telemetry_buckets(
+    engine: Engine,
+    session_id: str,
+    *,
+    bucket_s: int = 10,
+    fields: Sequence[str] = TELEMETRY_FIELDS,
+) -> list[TelemetryBucket]:
+    """The session's 1 Hz telemetry track grouped in ``bucket_s``-second buckets (min, max)."""
+    if isinstance(bucket_s, bool) or not isinstance(bucket_s, int) or bucket_s < 1:
+        raise InvalidInput(f"bucket_s must be an integer >= 1, got {bucket_s!r}")
+    for name in fields:
+        _check_choice("fields", name, TELEMETRY_FIELDS)
+    t = TelemetrySample
+    bucket = (t.t_second // bucket_s).label("bucket")
+    columns = [func.min(getattr(t, f)) for f in fields] + [func.max(getattr(t, f)) for f in fields]
+    query = (
+        select(bucket, func.count(), *columns)
+        .where(t.session_id == session_id)
+        .group_by(bucket)
+        .order_by(bucket)
+    )
+    with engine.connect() as conn:
+        rows = conn.execute(query).all()
+    n = len(fields)
+    return [
+        TelemetryBucket(
+            start=datetime.fromtimestamp(int(r[0]) * bucket_s, UTC),
+            samples=r[1],
+            minimum=dict(zip(fields, r[2 : 2 + n], strict=True)),
+            maximum=dict(zip(fields, r[2 + n :], strict=True)),
+        )
+        for r in rows
+    ]

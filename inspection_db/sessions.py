@@ -1,0 +1,361 @@
+"""Routes and inspection sessions: what the backend creates before and after a run."""
+
+from __future__ import annotations
+
+import json
+import math
+import uuid
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import Engine, case, func, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from inspection_db.dialect_insert import insert_ignoring_duplicates
+from inspection_db.errors import Conflict, InvalidInput, NotFound
+from inspection_db.models import Defect, Event, InspectionSession, Measurement, Post, Robot, Route
+from inspection_db.records import REJECTED_RECORD_EVENT
+from inspection_db.rules import DEFAULT_PROFILE, load_profile
+
+__all__ = [
+    "SESSION_STATUSES",
+    "RouteInfo",
+    "SessionSummary",
+    "add_posts",
+    "create_session",
+    "end_session",
+    "ensure_route",
+    "get_session",
+    "list_sessions",
+]
+
+SESSION_STATUSES = ("running", "completed", "aborted")
+
+
+@dataclass(frozen=True, slots=True)
+class RouteInfo:
+    """A stored route."""
+
+    id: int
+    highway_code: str
+    direction: str
+    name: str
+    chainage_origin_m: float
+    length_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class SessionSummary:
+    """A session with counts of what it recorded and found."""
+
+    id: str
+    robot_id: str
+    route: RouteInfo
+    started_at: datetime
+    ended_at: datetime | None
+    status: str
+    standard_profile: str
+    parameters: dict[str, Any]
+    measurements: int
+    warnings: int
+    fails: int
+    defects: int
+    unacknowledged_defects: int
+    rejected_records: int
+    posts_inspected: int
+    chainage_min_m: float | None
+    chainage_max_m: float | None
+
+
+def _now() -> datetime:
+    return datetime.now(UTC)
+
+
+def _text(value: Any, name: str, max_length: int = 64) -> str:
+    if not isinstance(value, str) or not 1 <= len(value) <= max_length:
+        raise InvalidInput(f"{name} must be a string of 1..{max_length} characters, got {value!r}")
+    return value
+
+
+def _aware(value: datetime | None, name: str) -> datetime:
+    if value is None:
+        return _now()
+    if not isinstance(value, datetime) or value.tzinfo is None or value.utcoffset() is None:
+        raise InvalidInput(f"{name} must be a datetime with a UTC offset, got {value!r}")
+    return value
+
+
+def ensure_route(
+    engine: Engine,
+    *,
+    highway_code: str,
+    direction: str,
+    chainage_origin_m: float,
+    length_m: float,
+    name: str = "",
+) -> RouteInfo:
+    """The route with this highway, direction and origin; created if new.
+
+    An existing route with another length is a :class:`Conflict` rather than a silent edit,
+    since the stored sessions were judged "on the route" against the old length.
+    """
+    _text(highway_code, "highway_code", 32)
+    _text(direction, "direction", 32)
+    for key, value in (("chainage_origin_m", chainage_origin_m), ("length_m", length_m)):
+        if not isinstance(value, int | float) or not math.isfinite(value):
+            raise InvalidInput(f"{key} must be a finite number, got {value!r}")
+    if length_m <= 0:
+        raise InvalidInput(f"length_m must be > 0, got {length_m!r}")
+    key = (Route.highway_code == highway_code, Route.direction == direction)
+    with engine.begin() as conn:
+        insert_ignoring_duplicates(
+            conn,
+            Route.__table__,
+            [
+                {
+                    "highway_code": highway_code,
+                    "direction": direction,
+                    "name": name,
+                    "chainage_origin_m": float(chainage_origin_m),
+                    "length_m": float(length_m),
+                }
+            ],
+            ("highway_code", "direction", "chainage_origin_m"),
+        )
+        row = conn.execute(
+            select(Route).where(*key, Route.chainage_origin_m == float(chainage_origin_m))
+        ).one()
+    route = _route_info(row)
+    if route.length_m != float(length_m):
+        raise Conflict(
+            f"route {highway_code} {direction} from {chainage_origin_m} m is stored with "
+            f"length_m {route.length_m}, not {length_m}"
+        )
+    return route
+
+
+def add_posts(engine: Engine, route_id: int, posts: Sequence[tuple[int, float]]) -> int:
+    """Store surveyed posts ``(post_number, chainage_m)`` of a route; known ones are kept."""
+    with engine.begin() as conn:
+        length = conn.scalar(select(Route.length_m).where(Route.id == route_id))
+        if length is None:
+            raise NotFound(f"no route with id {route_id}")
+        rows = []
+        for number, chainage in posts:
+            if not isinstance(number, int) or number < 0:
+                raise InvalidInput(f"post_number must be an integer >= 0, got {number!r}")
+            if not 0.0 <= chainage <= length:
+                raise InvalidInput(
+                    f"post {number}: chainage_m {chainage} is off the route (0..{length} m)"
+                )
+            rows.append({"route_id": route_id, "post_number": number, "chainage_m": chainage})
+        insert_ignoring_duplicates(conn, Post.__table__, rows, ("route_id", "post_number"))
+    return len(rows)
+
+
+def create_session(
+    engine: Engine,
+    *,
+    robot_id: str,
+    route_id: int,
+    parameters: Mapping[str, Any] | None = None,
+    standard_profile: str = DEFAULT_PROFILE,
+    session_id: str | None = None,
+    started_at: datetime | None = None,
+) -> SessionSummary:
+    """Open a session (status ``running``); ``session_id`` defaults to a new UUID hex.
+
+    ``parameters`` is stored as given (JSON); the keys the profile's rules use
+    (e.g. ``nominal_thickness_mm``) are checked here, so a bad nominal fails now and not on
+    the first record.
+    """
+    _text(robot_id, "robot_id")
+    sid = _text(session_id, "session_id") if session_id is not None else uuid.uuid4().hex
+    started = _aware(started_at, "started_at")
+    given = dict(parameters or {})
+    try:
+        json.dumps(given, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInput(f"parameters must be finite JSON: {exc}") from exc
+    try:
+        profile = load_profile(standard_profile)
+    except NotFound as exc:
+        raise InvalidInput(f"standard_profile: {exc}") from exc
+    profile.resolve_parameters(given)
+    try:
+        with engine.begin() as conn:
+            if conn.scalar(select(Route.id).where(Route.id == route_id)) is None:
+                raise NotFound(f"no route with id {route_id}")
+            insert_ignoring_duplicates(
+                conn,
+                Robot.__table__,
+                [{"robot_id": robot_id, "first_seen_at": started}],
+                ("robot_id",),
+            )
+            conn.execute(
+                InspectionSession.__table__.insert().values(
+                    id=sid,
+                    robot_id=robot_id,
+                    route_id=route_id,
+                    started_at=started,
+                    ended_at=None,
+                    parameters=given,
+                    standard_profile=standard_profile,
+                    status="running",
+                )
+            )
+    except IntegrityError as exc:
+        raise Conflict(f"session {sid!r} already exists") from exc
+    return get_session(engine, sid)
+
+
+def end_session(
+    engine: Engine, session_id: str, *, status: str = "completed", ended_at: datetime | None = None
+) -> SessionSummary:
+    """Close a running session as ``completed`` or ``aborted``."""
+    if status not in SESSION_STATUSES[1:]:
+        raise InvalidInput(f"status must be one of {SESSION_STATUSES[1:]}, got {status!r}")
+    ended = _aware(ended_at, "ended_at")
+    with engine.begin() as conn:
+        current = conn.scalar(
+            select(InspectionSession.status).where(InspectionSession.id == session_id)
+        )
+        if current is None:
+            raise NotFound(f"no session {session_id!r}")
+        if current != "running":
+            raise Conflict(f"session {session_id!r} is already {current}")
+        conn.execute(
+            InspectionSession.__table__.update()
+            .where(InspectionSession.id == session_id)
+            .values(status=status, ended_at=ended)
+        )
+    return get_session(engine, session_id)
+
+
+def get_session(engine: Engine, session_id: str) -> SessionSummary:
+    """One session with its summary; :class:`NotFound` if unknown."""
+    found = list_sessions(engine, session_ids=[session_id])
+    if not found:
+        raise NotFound(f"no session {session_id!r}")
+    return found[0]
+
+
+def list_sessions(
+    engine: Engine,
+    *,
+    robot_id: str | None = None,
+    route_id: int | None = None,
+    status: str | None = None,
+    session_ids: Sequence[str] | None = None,
+    limit: int = 100,
+) -> list[SessionSummary]:
+    """Sessions, newest first, each with counts of measurements, verdicts and defects.
+
+    The page of sessions is chosen first and only its sessions are aggregated, so the cost
+    is the size of those sessions, not of the archive.
+    """
+    if not 1 <= limit <= 1000:
+        raise InvalidInput(f"limit must be in 1..1000, got {limit}")
+    query = (
+        select(InspectionSession, Route)
+        .join(Route, Route.id == InspectionSession.route_id)
+        .order_by(InspectionSession.started_at.desc(), InspectionSession.id)
+        .limit(limit)
+    )
+    if robot_id is not None:
+        query = query.where(InspectionSession.robot_id == robot_id)
+    if route_id is not None:
+        query = query.where(InspectionSession.route_id == route_id)
+    if status is not None:
+        query = query.where(InspectionSession.status == status)
+    if session_ids is not None:
+        query = query.where(InspectionSession.id.in_(list(session_ids)))
+    with Session(engine) as db:
+        page = db.execute(query).all()
+        ids = [s.id for s, _route in page]
+        stats = _measurement_stats(db, ids)
+        defects = _defect_stats(db, ids)
+        rejected = dict(
+            db.execute(
+                select(Event.session_id, func.count())
+                .where(Event.session_id.in_(ids), Event.event == REJECTED_RECORD_EVENT)
+                .group_by(Event.session_id)
+            ).all()
+        )
+    return [
+        _summary(s, route, stats.get(s.id), defects.get(s.id, (0, 0)), rejected.get(s.id, 0))
+        for s, route in page
+    ]
+
+
+def _measurement_stats(db: Session, ids: list[str]) -> dict[str, Any]:
+    rows = db.execute(
+        select(
+            Measurement.session_id,
+            func.count(),
+            func.sum(case((Measurement.verdict == "warning", 1), else_=0)),
+            func.sum(case((Measurement.verdict == "fail", 1), else_=0)),
+            func.count(func.distinct(Measurement.post_number)),
+            func.min(Measurement.chainage_m),
+            func.max(Measurement.chainage_m),
+        )
+        .where(Measurement.session_id.in_(ids))
+        .group_by(Measurement.session_id)
+    )
+    return {row[0]: row[1:] for row in rows}
+
+
+def _defect_stats(db: Session, ids: list[str]) -> dict[str, tuple[int, int]]:
+    rows = db.execute(
+        select(
+            Defect.session_id,
+            func.count(),
+            func.sum(case((Defect.acknowledged_at.is_(None), 1), else_=0)),
+        )
+        .where(Defect.session_id.in_(ids))
+        .group_by(Defect.session_id)
+    )
+    return {row[0]: (row[1], row[2]) for row in rows}
+
+
+def _route_info(row: Any) -> RouteInfo:
+    return RouteInfo(
+        id=row.id,
+        highway_code=row.highway_code,
+        direction=row.direction,
+        name=row.name,
+        chainage_origin_m=row.chainage_origin_m,
+        length_m=row.length_m,
+    )
+
+
+def _summary(
+    s: InspectionSession,
+    route: Route,
+    stats: Any,
+    defects: tuple[int, int],
+    rejected: int,
+) -> SessionSummary:
+    n, warnings, fails, posts, cmin, cmax = stats or (0, 0, 0, 0, None, None)
+    return SessionSummary(
+        id=s.id,
+        robot_id=s.robot_id,
+        route=_route_info(route),
+        started_at=s.started_at,
+        ended_at=s.ended_at,
+        status=s.status,
+        standard_profile=s.standard_profile,
+        parameters=dict(s.parameters),
+        measurements=n,
+        warnings=warnings or 0,
+        fails=fails or 0,
+        defects=defects[0],
+        unacknowledged_defects=defects[1] or 0,
+        rejected_records=rejected,
+        posts_inspected=posts,
+        chainage_min_m=cmin,
+        chainage_max_m=cmax,
+    )
