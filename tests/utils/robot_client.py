@@ -81,6 +81,8 @@ class StreamClient:
         ws_url = url.replace("http://", "ws://").replace("https://", "wss://") + "/v1/stream"
         if query:
             ws_url += "?" + "&".join(query)
+        self.durable: list[Envelope] = []
+        """Every durable envelope received on this connection, in order."""
         self.ws: ClientConnection = connect(
             ws_url, additional_headers={"Authorization": f"Bearer {token}"}, open_timeout=10
         )
@@ -95,7 +97,11 @@ class StreamClient:
         self.close()
 
     def recv(self, timeout_s: float = 5.0) -> Envelope:
-        return parse_envelope(self.ws.recv(timeout=timeout_s))
+        """The next frame; every durable one is also kept in :attr:`durable`."""
+        envelope = parse_envelope(self.ws.recv(timeout=timeout_s))
+        if envelope.kind != "telemetry":
+            self.durable.append(envelope)
+        return envelope
 
     def ack(self, boot_id: str, seq: int) -> None:
         self.ws.send(StreamAck(boot_id=boot_id, seq=seq).model_dump_json())
@@ -104,29 +110,21 @@ class StreamClient:
         self.ws.send(text)
 
     def collect(
-        self,
-        until: Callable[[list[Envelope]], bool],
-        *,
-        timeout_s: float = 10.0,
-        durable_only: bool = True,
+        self, until: Callable[[list[Envelope]], bool], *, timeout_s: float = 10.0
     ) -> list[Envelope]:
-        """Receive until ``until(received)`` holds; telemetry skipped when ``durable_only``."""
-        received: list[Envelope] = []
+        """Receive until ``until(durable envelopes so far)`` holds; return them all."""
         deadline = time.monotonic() + timeout_s
-        while not until(received):
+        while not until(self.durable):
             left = deadline - time.monotonic()
             if left <= 0:
-                raise TimeoutError(f"stream condition not met; got {_summary(received)}")
-            envelope = self.recv(timeout_s=left)
-            if durable_only and envelope.kind == "telemetry":
-                continue
-            received.append(envelope)
-        return received
+                raise TimeoutError(f"stream condition not met; got {_summary(self.durable)}")
+            self.recv(timeout_s=left)
+        return list(self.durable)
 
     def telemetry_where(
         self, predicate: Callable[[object], bool], timeout_s: float = 10.0
     ) -> Envelope:
-        """The first telemetry frame whose payload satisfies ``predicate``."""
+        """The next telemetry frame whose payload satisfies ``predicate``."""
         deadline = time.monotonic() + timeout_s
         while True:
             left = deadline - time.monotonic()

@@ -1,0 +1,96 @@
+"""Each safety reaction, triggered in a real robot process and seen on the wire."""
+
+import httpx
+
+from tests.utils.robot_client import RobotClient
+from tests.utils.robot_process import RobotProcess
+
+
+def hold_events(envelopes, cause):
+    return [
+        e.payload.data["active"]
+        for e in envelopes
+        if e.kind == "event"
+        and e.payload.event == "safety_hold"
+        and e.payload.data["cause"] == cause
+    ]
+
+
+def inject(robot, fault, duration_s):
+    response = httpx.post(
+        f"{robot.url}/v1/sim/faults",
+        json={"fault": fault, "duration_s": duration_s},
+        headers=robot.headers,
+    )
+    assert response.status_code == 200, response.text
+
+
+def test_silent_console_makes_the_robot_brake_and_hold_until_resume(tmp_path):
+    with RobotProcess(tmp_path, speed=5.0, heartbeat_timeout_s=0.5) as robot:
+        client = RobotClient(robot.url, robot.token)
+        with client.stream() as stream:
+            client.command("start_session", session_id="s-hb")
+            held = stream.telemetry_where(
+                lambda p: p.hold_cause == "heartbeat_lost" and p.speed_mps == 0
+            )
+            assert held.payload.mode == "safety_hold"
+            assert client.command("resume").status == "accepted"
+            stream.telemetry_where(
+                lambda p: p.mode == "tracking" and p.speed_mps > 0.1, timeout_s=5
+            )
+            events = stream.collect(lambda es: len(hold_events(es, "heartbeat_lost")) >= 2)
+        assert hold_events(events, "heartbeat_lost") == [True, False]
+        client.close()
+
+
+def test_uwb_loss_holds_the_robot_until_the_range_is_back(tmp_path):
+    with RobotProcess(tmp_path, speed=10.0, uwb_lost_timeout_s=1.0) as robot:
+        client = RobotClient(robot.url, robot.token)
+        with client.stream() as stream:
+            client.command("start_session", session_id="s-uwb")
+            stream.telemetry_where(lambda p: p.speed_mps > 0.1)
+            inject(robot, "uwb_dropout", 6.0)
+            held = stream.telemetry_where(lambda p: p.hold_cause == "uwb_lost")
+            assert held.payload.range_m is None
+            assert client.command("resume").status == "refused"
+            back = stream.telemetry_where(lambda p: p.mode == "tracking" and p.range_m is not None)
+            assert back.payload.hold_cause is None
+            events = stream.collect(lambda es: len(hold_events(es, "uwb_lost")) >= 2)
+        assert hold_events(events, "uwb_lost") == [True, False]
+        client.close()
+
+
+def test_motor_overcurrent_cuts_torque_with_a_fault_event(tmp_path):
+    with RobotProcess(tmp_path, speed=10.0) as robot:
+        client = RobotClient(robot.url, robot.token)
+        with client.stream() as stream:
+            client.command("start_session", session_id="s-oc")
+            stream.telemetry_where(lambda p: p.speed_mps > 0.1)
+            inject(robot, "overcurrent", 0.5)
+            cut = stream.telemetry_where(lambda p: p.mode == "fault")
+            assert cut.payload.hold_cause == "motor_overcurrent"
+            stream.telemetry_where(lambda p: p.mode == "fault" and p.motor_current_a == 0.0)
+            faults = stream.collect(
+                lambda es: any(e.kind == "event" and e.payload.event == "fault" for e in es)
+            )
+            fault = next(
+                e.payload for e in faults if e.kind == "event" and e.payload.event == "fault"
+            )
+            assert (fault.severity, fault.data["cause"]) == ("fault", "motor_overcurrent")
+            stream.telemetry_where(lambda p: p.speed_mps == 0.0)
+            assert client.command("reset_estop").status == "accepted"
+            paused = stream.telemetry_where(lambda p: p.mode != "fault")
+            assert paused.payload.mode == "paused"
+        client.close()
+
+
+def test_fault_injection_names_the_bad_field(tmp_path):
+    with RobotProcess(tmp_path) as robot:
+        response = httpx.post(
+            f"{robot.url}/v1/sim/faults",
+            json={"fault": "uwb_dropout", "duration_s": -1},
+            headers=robot.headers,
+        )
+    assert response.status_code == 422
+    assert response.json()["error"] == "invalid_command"
+    assert response.json()["detail"].startswith("duration_s: Input should be greater than 0")
