@@ -1,0 +1,365 @@
+"""The backend's view of the archive: async, one writer thread, robot API mapped to rows.
+
+``inspection_db`` is synchronous and knows nothing of the robot API. This module
+maps stream envelopes to its ingest inputs and runs every write on one
+dedicated thread, so the event loop (and with it the e-stop path) never waits
+on the database, and SQLite never sees two writers from this process. Reads
+run on the default thread pool.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import csv
+import io
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import asdict
+from functools import partial
+from typing import Any, TypeVar
+
+from sqlalchemy import Engine, select, text
+
+import inspection_db as db
+from backend.robot_link import IngestOutcome
+from inspection_db.models import Event as EventRow
+from inspection_db.models import Measurement as MeasurementRowModel
+from robot_api import (
+    Ack,
+    Command,
+    Envelope,
+    EventEnvelope,
+    EventKind,
+    RecordEnvelope,
+    StartSession,
+    TelemetryEnvelope,
+)
+
+__all__ = ["Archive", "NotFound"]
+
+NotFound = db.NotFound
+T = TypeVar("T")
+
+PROFILES = {"cn": "china-jtt281-jtgd81", "us": "us-aashto-m180"}
+"""The contract's short standard-profile names → the archive's rule files."""
+
+_CSV_FIELDS = (
+    "session_id", "robot_id", "boot_id", "seq", "t", "kind", "value", "unit", "chainage_m",
+    "post_number", "sensor", "quality", "verdict", "rule_id",
+)  # fmt: skip
+
+
+class Archive:
+    def __init__(self, engine: Engine) -> None:
+        self.engine = engine
+        self.dialect = engine.dialect.name
+        self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="archive-writer")
+
+    @classmethod
+    async def open(cls, url: str) -> Archive:
+        """Connect and migrate the schema to the newest version."""
+        engine = await asyncio.to_thread(db.make_engine, url)
+        await asyncio.to_thread(db.upgrade, engine)
+        return cls(engine)
+
+    async def close(self) -> None:
+        self._writer.shutdown(wait=True)
+        await asyncio.to_thread(self.engine.dispose)
+
+    async def _write(self, fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+        loop = asyncio.get_running_loop()
+        return await loop.run_in_executor(self._writer, partial(fn, *args, **kwargs))
+
+    async def _read(self, fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+        return await asyncio.to_thread(fn, *args, **kwargs)
+
+    async def ping(self) -> bool:
+        def select_one() -> bool:
+            with self.engine.connect() as conn:
+                return conn.execute(text("select 1")).scalar() == 1
+
+        try:
+            return await self._read(select_one)
+        except Exception:
+            return False
+
+    # -- the robot link's side -----------------------------------------------------------------
+
+    async def resume_point(self, robot_id: str) -> tuple[str | None, int]:
+        """The boot the archive last heard from this robot, and its highest committed seq."""
+        return await self._read(self._resume_point, robot_id)
+
+    def _resume_point(self, robot_id: str) -> tuple[str | None, int]:
+        latest: tuple[Any, str] | None = None
+        with self.engine.connect() as conn:
+            for table in (EventRow, MeasurementRowModel):
+                row = conn.execute(
+                    select(table.t, table.boot_id)
+                    .where(table.robot_id == robot_id)
+                    .order_by(table.id.desc())
+                    .limit(1)
+                ).first()
+                if row is not None and (latest is None or row[0] > latest[0]):
+                    latest = (row[0], row[1])
+        if latest is None:
+            return None, 0
+        return latest[1], db.last_committed_seq(self.engine, robot_id, latest[1])
+
+    async def ingest(self, robot_id: str, batch: list[Envelope]) -> IngestOutcome:
+        """Commit a batch of durable envelopes; close sessions the robot reports ended."""
+        return await self._write(self._ingest, robot_id, batch)
+
+    def _ingest(self, robot_id: str, batch: list[Envelope]) -> IngestOutcome:
+        items = [_ingest_item(robot_id, envelope) for envelope in batch]
+        result = db.ingest(self.engine, items)
+        committed = {boot: seq for (rid, boot), seq in result.committed_seq.items()}
+        for envelope in batch:
+            if (
+                isinstance(envelope, EventEnvelope)
+                and envelope.payload.event is EventKind.SESSION_ENDED
+                and envelope.payload.session_id
+            ):
+                self._end_session(envelope.payload.session_id, envelope.payload.data)
+        return IngestOutcome(committed=committed, verdicts=self._verdicts(robot_id, batch))
+
+    def _end_session(self, session_id: str, data: dict[str, Any]) -> None:
+        status = "aborted" if data.get("aborted") else "completed"
+        # A session the console never opened, or a replayed end: nothing to change.
+        with contextlib.suppress(db.NotFound, db.Conflict):
+            db.end_session(self.engine, session_id, status=status)
+
+    def _verdicts(self, robot_id: str, batch: list[Envelope]) -> dict[tuple[str, int], str]:
+        records = [e for e in batch if isinstance(e, RecordEnvelope)]
+        if not records:
+            return {}
+        m = MeasurementRowModel
+        keys = {(e.boot_id, e.seq) for e in records}
+        boots = {boot for boot, _ in keys}
+        seqs = [seq for _, seq in keys]
+        with self.engine.connect() as conn:
+            rows = conn.execute(
+                select(m.boot_id, m.seq, m.verdict).where(
+                    m.robot_id == robot_id, m.boot_id.in_(boots), m.seq.in_(seqs)
+                )
+            )
+            return {(b, s): v for b, s, v in rows if (b, s) in keys}
+
+    async def record_telemetry(self, robot_id: str, samples: list[TelemetryEnvelope]) -> None:
+        items = [_telemetry_item(robot_id, s) for s in samples]
+        await self._write(db.ingest, self.engine, items)
+
+    # -- the command path ----------------------------------------------------------------------
+
+    async def audit(self, robot_id: str, operator: str, command: Command, ack: Ack | None) -> int:
+        """Write who sent which command; with ``ack`` given, the answer in the same call."""
+        arguments = command.model_dump(mode="json", exclude={"command_id", "type"})
+        audit_id = await self._write(
+            db.record_command,
+            self.engine,
+            robot_id=robot_id,
+            issued_by=operator[:64],
+            command=command.type,
+            arguments=arguments,
+            command_id=command.command_id,
+        )
+        if ack is not None:
+            await self.audit_answer(audit_id, ack, ack.reason)
+        return audit_id
+
+    async def audit_answer(self, audit_id: int, ack: Ack | None, reason: str | None) -> None:
+        await self._write(
+            db.record_command_answer,
+            self.engine,
+            audit_id,
+            accepted=ack is not None and ack.status == "accepted",
+            reason=reason,
+            answer=ack.model_dump(mode="json") if ack is not None else None,
+        )
+
+    async def open_session(self, robot_id: str, command: StartSession) -> None:
+        """Open the session's archive row before the robot is told to start it."""
+        if command.route is None:
+            raise db.InvalidInput("route: the console needs the route to archive the session")
+        route = command.route
+
+        def create() -> None:
+            info = db.ensure_route(
+                self.engine,
+                highway_code=route.highway,
+                direction=route.direction,
+                chainage_origin_m=route.start_chainage_m,
+                length_m=route.length_m,
+            )
+            db.create_session(
+                self.engine,
+                robot_id=robot_id,
+                route_id=info.id,
+                session_id=command.session_id,
+                standard_profile=PROFILES[command.standard_profile],
+                parameters=command.model_dump(
+                    mode="json", exclude={"command_id", "type", "session_id", "route"}
+                ),
+            )
+
+        await self._write(create)
+
+    async def close_session(self, session_id: str, status: str) -> None:
+        def end() -> None:
+            with contextlib.suppress(db.Conflict):  # already ended by the robot's own event
+                db.end_session(self.engine, session_id, status=status)
+
+        await self._write(end)
+
+    # -- the engineer's queries ----------------------------------------------------------------
+
+    async def sessions(self, *, robot_id: str | None, limit: int) -> list[dict[str, Any]]:
+        rows = await self._read(db.list_sessions, self.engine, robot_id=robot_id, limit=limit)
+        return [_jsonable(asdict(r)) for r in rows]
+
+    async def session(self, session_id: str) -> dict[str, Any]:
+        return _jsonable(asdict(await self._read(db.get_session, self.engine, session_id)))
+
+    async def measurements(self, session_id: str, **filters: Any) -> dict[str, Any]:
+        await self.session(session_id)  # 404 for an unknown session, not an empty page
+        page = await self._read(
+            db.find_measurements,
+            self.engine,
+            session_id,
+            kind=filters["kind"],
+            verdict=filters["verdict"],
+            chainage_min_m=filters["chainage_min"],
+            chainage_max_m=filters["chainage_max"],
+            post_min=filters["post_min"],
+            post_max=filters["post_max"],
+            after=filters["after"],
+            limit=filters["limit"],
+        )
+        return {"data": [_jsonable(asdict(r)) for r in page.items], "next": page.next_cursor}
+
+    async def measurements_csv(self, session_id: str) -> Iterator[str]:
+        """Every measurement of the session as CSV lines, read page by page."""
+        await self.session(session_id)
+        pages: list[list[db.MeasurementRow]] = []
+        after = None
+        while True:
+            page = await self._read(
+                db.find_measurements, self.engine, session_id, after=after, limit=1000
+            )
+            pages.append(page.items)
+            if page.next_cursor is None:
+                break
+            after = page.next_cursor
+        return _csv_lines(pages)
+
+    async def posts(self, session_id: str) -> list[dict[str, Any]]:
+        await self.session(session_id)
+        rows = await self._read(db.per_post_table, self.engine, session_id)
+        return [_jsonable(asdict(r)) for r in rows]
+
+    async def events(self, session_id: str, *, limit: int) -> list[dict[str, Any]]:
+        await self.session(session_id)
+
+        def query() -> list[dict[str, Any]]:
+            e = EventRow
+            with self.engine.connect() as conn:
+                rows = conn.execute(
+                    select(e.t, e.boot_id, e.seq, e.event, e.severity, e.message, e.data)
+                    .where(e.session_id == session_id)
+                    .order_by(e.t, e.id)
+                    .limit(limit)
+                ).mappings()
+                return [_jsonable(dict(r)) for r in rows]
+
+        return await self._read(query)
+
+    async def telemetry(self, session_id: str, *, bucket_s: int) -> list[dict[str, Any]]:
+        await self.session(session_id)
+        buckets = await self._read(db.telemetry_buckets, self.engine, session_id, bucket_s=bucket_s)
+        return [_jsonable(asdict(b)) for b in buckets]
+
+    async def defects(self, **filters: Any) -> list[dict[str, Any]]:
+        page = await self._read(db.list_defects, self.engine, **filters)
+        return [_jsonable(asdict(r)) for r in page.items]
+
+    async def acknowledge_defect(self, defect_id: int, by: str) -> dict[str, Any]:
+        row = await self._write(db.acknowledge_defect, self.engine, defect_id, by=by)
+        return _jsonable(asdict(row))
+
+
+def _ingest_item(robot_id: str, envelope: Envelope) -> db.IngestMeasurement | db.IngestEvent:
+    if isinstance(envelope, RecordEnvelope):
+        r = envelope.payload
+        return db.IngestMeasurement(
+            robot_id=robot_id,
+            boot_id=envelope.boot_id,
+            seq=envelope.seq,
+            session_id=r.session_id,
+            t=envelope.t,
+            kind=r.measurement.value,
+            value=r.value,
+            unit=r.unit,
+            chainage_m=r.chainage_m,
+            post_number=r.post_number,
+            sensor=r.sensor,
+            quality=r.quality,
+        )
+    if isinstance(envelope, EventEnvelope):
+        e = envelope.payload
+        return db.IngestEvent(
+            robot_id=robot_id,
+            boot_id=envelope.boot_id,
+            seq=envelope.seq,
+            session_id=e.session_id,
+            t=envelope.t,
+            event=e.event.value,
+            severity=e.severity,
+            message=e.message,
+            data=e.data,
+        )
+    raise TypeError(f"telemetry is not durable: {envelope.kind}")
+
+
+def _telemetry_item(robot_id: str, envelope: TelemetryEnvelope) -> db.IngestTelemetry:
+    p = envelope.payload
+    return db.IngestTelemetry(
+        robot_id=robot_id,
+        session_id=p.session_id,
+        t=envelope.t,
+        mode=p.mode.value,
+        chainage_m=p.chainage_m,
+        speed_mps=p.speed_mps,
+        speed_cmd_mps=p.speed_cmd_mps,
+        range_m=p.range_m,
+        control_distance_m=p.control_distance_m,
+        control_distance_target_m=p.control_distance_target_m,
+        motor_current_a=p.motor_current_a,
+        battery_soc=p.battery_soc,
+    )
+
+
+def _jsonable(value: Any) -> Any:
+    """Dataclass dicts → JSON: datetimes as ISO text, everything else as it is."""
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if hasattr(value, "isoformat"):
+        return value.isoformat()
+    return value
+
+
+def _csv_lines(pages: list[list[db.MeasurementRow]]) -> Iterator[str]:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    writer.writerow(_CSV_FIELDS)
+    for page in pages:
+        for row in page:
+            writer.writerow(
+                [getattr(row, f).isoformat() if f == "t" else getattr(row, f) for f in _CSV_FIELDS]
+            )
+            yield buffer.getvalue()
+            buffer.seek(0)
+            buffer.truncate()
+    if buffer.getvalue():
+        yield buffer.getvalue()

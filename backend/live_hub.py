@@ -1,0 +1,51 @@
+"""Fan-out of live frames to every connected dashboard (``WS /api/live``).
+
+Each subscriber has a bounded queue. A slow browser must never slow the robot
+links, so when its queue is full the oldest frame is dropped for that browser
+alone (telemetry is superseded by the next frame anyway; events and records
+remain in the archive).
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator, Callable
+from contextlib import asynccontextmanager
+from typing import Any
+
+__all__ = ["LiveHub"]
+
+
+class LiveHub:
+    def __init__(self, queue_size: int = 256) -> None:
+        self._queue_size = queue_size
+        self._subscribers: set[asyncio.Queue[dict[str, Any]]] = set()
+        self._listeners: list[Callable[[dict[str, Any]], None]] = []
+        self.dropped = 0
+
+    @property
+    def subscriber_count(self) -> int:
+        return len(self._subscribers)
+
+    def add_listener(self, listener: Callable[[dict[str, Any]], None]) -> None:
+        """Call ``listener(frame)`` for every frame (the 3D scene); it must be quick."""
+        self._listeners.append(listener)
+
+    def publish(self, frame: dict[str, Any]) -> None:
+        """Hand one frame to every listener and queue it for every subscriber; never blocks."""
+        for listener in self._listeners:
+            listener(frame)
+        for queue in self._subscribers:
+            if queue.full():
+                queue.get_nowait()
+                self.dropped += 1
+            queue.put_nowait(frame)
+
+    @asynccontextmanager
+    async def subscribe(self) -> AsyncIterator[asyncio.Queue[dict[str, Any]]]:
+        queue: asyncio.Queue[dict[str, Any]] = asyncio.Queue(self._queue_size)
+        self._subscribers.add(queue)
+        try:
+            yield queue
+        finally:
+            self._subscribers.discard(queue)

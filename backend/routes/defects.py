@@ -1,0 +1,48 @@
+"""Defects found by the rules, and their acknowledgement by an engineer."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, HTTPException, Query, status
+from pydantic import BaseModel, Field
+
+from backend.archive import NotFound
+from backend.deps import ArchiveDep, Operator
+
+router = APIRouter(prefix="/api/defects", tags=["archive"])
+
+__all__ = ["router"]
+
+
+class Acknowledge(BaseModel):
+    by: Annotated[str, Field(min_length=1, max_length=64)]
+
+
+@router.get("")
+async def list_defects(
+    archive: ArchiveDep,
+    session_id: str | None = None,
+    kind: str | None = None,
+    severity: Literal["warning", "fail"] | None = None,
+    acknowledged: bool | None = None,
+    limit: Annotated[int, Query(ge=1, le=1000)] = 200,
+) -> dict:
+    data = await archive.defects(
+        session_id=session_id,
+        kind=kind,
+        severity=severity,
+        acknowledged=acknowledged,
+        limit=limit,
+    )
+    return {"data": data, "count": len(data)}
+
+
+@router.post("/{defect_id}/acknowledge")
+async def acknowledge(
+    defect_id: int, body: Acknowledge, _operator: Operator, archive: ArchiveDep
+) -> dict:
+    try:
+        return await archive.acknowledge_defect(defect_id, body.by)
+    except NotFound as exc:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(exc)) from exc

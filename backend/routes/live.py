@@ -1,0 +1,42 @@
+"""``WS /api/live``: every dashboard gets a snapshot, then the robots' frames as they come."""
+
+from __future__ import annotations
+
+import asyncio
+
+from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+
+router = APIRouter(tags=["live"])
+
+__all__ = ["router"]
+
+
+@router.websocket("/api/live")
+async def live(ws: WebSocket) -> None:
+    hub = ws.app.state.hub
+    fleet = ws.app.state.fleet
+    await ws.accept()
+    async with hub.subscribe() as queue:
+        await ws.send_json({"type": "snapshot", "robots": fleet.statuses()})
+        closed = asyncio.ensure_future(_wait_closed(ws))
+        try:
+            while not closed.done():
+                getter = asyncio.ensure_future(queue.get())
+                done, _ = await asyncio.wait({getter, closed}, return_when=asyncio.FIRST_COMPLETED)
+                if getter in done:
+                    await ws.send_json(getter.result())
+                else:
+                    getter.cancel()
+        except (WebSocketDisconnect, RuntimeError):
+            pass
+        finally:
+            closed.cancel()
+
+
+async def _wait_closed(ws: WebSocket) -> None:
+    """The browser sends nothing; a receive returns only when it goes away."""
+    try:
+        while True:
+            await ws.receive_text()
+    except WebSocketDisconnect:
+        return

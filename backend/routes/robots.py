@@ -1,0 +1,116 @@
+"""Robots: live status and the command path (ARCHITECTURE.md, data path 1)."""
+
+from __future__ import annotations
+
+import uuid
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Body, HTTPException, status
+from pydantic import ValidationError
+
+from backend.deps import ArchiveDep, FleetDep, Operator
+from backend.errors import RobotUnreachable, UnknownRobot
+from robot_api import Ack, EStop, StartSession, parse_command
+
+router = APIRouter(prefix="/api/robots", tags=["robots"])
+
+_CONSOLE_ONLY = {"heartbeat"}
+
+
+def _field_errors(exc: ValidationError) -> str:
+    """``params.speed_max_mps: Input should be ...`` for each error, without the union tag."""
+    parts = []
+    for err in exc.errors():
+        loc = [str(p) for p in err["loc"]]
+        if loc and loc[0] in {
+            "start_session",
+            "pause",
+            "resume",
+            "stop",
+            "estop",
+            "reset_estop",
+            "set_params",
+            "heartbeat",
+        }:
+            loc = loc[1:]
+        parts.append(f"{'.'.join(loc) or 'body'}: {err['msg']}")
+    return "; ".join(parts)
+
+
+@router.get("")
+def list_robots(fleet: FleetDep) -> list[dict[str, Any]]:
+    return fleet.statuses()
+
+
+@router.get("/{robot_id}")
+def get_robot(robot_id: str, fleet: FleetDep) -> dict[str, Any]:
+    try:
+        return fleet.get(robot_id).status.as_json()
+    except UnknownRobot as exc:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(exc)) from exc
+
+
+@router.post("/{robot_id}/commands")
+async def send_command(
+    robot_id: str,
+    operator: Operator,
+    fleet: FleetDep,
+    archive: ArchiveDep,
+    body: Annotated[dict[str, Any], Body()],
+) -> dict[str, Any]:
+    """Validate, audit, forward; answer with the robot's ack.
+
+    The e-stop goes to the robot *before* its audit row is written: the archive
+    may be busy committing a batch, and nothing may stand between an operator's
+    e-stop and the robot. Every other command is audited first, then sent.
+    """
+    try:
+        link = fleet.get(robot_id)
+    except UnknownRobot as exc:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(exc)) from exc
+    if body.get("type") in _CONSOLE_ONLY:
+        raise HTTPException(422, "type: heartbeat is sent by the console itself")
+    fields = {k: v for k, v in body.items() if k not in {"command_id"}}
+    fields["command_id"] = f"{robot_id}-{uuid.uuid4().hex[:24]}"
+    if fields.get("type") == "start_session":
+        fields.setdefault("session_id", f"S{uuid.uuid4().hex[:16]}")
+    try:
+        command = parse_command(fields)
+    except ValidationError as exc:
+        raise HTTPException(422, _field_errors(exc)) from exc
+    if isinstance(command, StartSession) and command.route is None:
+        raise HTTPException(422, "route: the console needs the route to archive the session")
+
+    if isinstance(command, EStop):
+        ack = await _send(link, command)
+        await archive.audit(robot_id, operator, command, ack)
+        return {"ack": ack.model_dump(mode="json")}
+
+    audit_id = await archive.audit(robot_id, operator, command, None)
+    if isinstance(command, StartSession):
+        await archive.open_session(robot_id, command)
+    try:
+        ack = await _send(link, command)
+    except HTTPException:
+        await archive.audit_answer(audit_id, None, "robot unreachable")
+        if isinstance(command, StartSession):
+            await archive.close_session(command.session_id, "aborted")
+        raise
+    await archive.audit_answer(audit_id, ack, ack.reason)
+    result: dict[str, Any] = {"ack": ack.model_dump(mode="json")}
+    if isinstance(command, StartSession):
+        if ack.status == "accepted":
+            result["session_id"] = command.session_id
+        else:
+            await archive.close_session(command.session_id, "aborted")
+    return result
+
+
+async def _send(link, command) -> Ack:
+    try:
+        return await link.send(command)
+    except RobotUnreachable as exc:
+        raise HTTPException(status.HTTP_502_BAD_GATEWAY, str(exc)) from exc
+
+
+__all__ = ["router"]

@@ -1,0 +1,70 @@
+"""The backend's settings: one class, read once from ``GUARDRAIL_*`` environment variables."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+from typing import Annotated, Literal, Self
+
+from pydantic import BaseModel, Field, SecretStr, model_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+__all__ = ["RobotEndpoint", "Settings", "get_settings"]
+
+ROOT = Path(__file__).resolve().parent.parent
+_PLACEHOLDERS = {"", "changeme", "change-me", "secret", "token", "placeholder"}
+
+
+class RobotEndpoint(BaseModel):
+    """One robot this console commands: its id, robot-API base URL and bearer token."""
+
+    robot_id: Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9._:-]+$")]
+    url: Annotated[str, Field(pattern=r"^https?://")]
+    token: SecretStr
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="GUARDRAIL_", extra="ignore")
+
+    env: Literal["development", "test", "production"] = "development"
+    host: str = "127.0.0.1"
+    port: Annotated[int, Field(ge=0, le=65535)] = 8000
+    database_url: str = f"sqlite:///{ROOT / 'var' / 'guardrail.sqlite'}"
+    robots: list[RobotEndpoint] = Field(default_factory=list)
+    """JSON list in GUARDRAIL_ROBOTS: [{"robot_id": .., "url": .., "token": ..}]."""
+    operator_token: SecretStr
+    """Bearer token an operator's browser sends with every command. No default."""
+    viser_enabled: bool = True
+    viser_host: str = "127.0.0.1"
+    viser_port: Annotated[int, Field(ge=0, le=65535)] = 8080
+    viser_public_url: str | None = None
+    """URL the browser should load the 3D view from, if not http://viser_host:viser_port."""
+    frontend_dist: Path = ROOT / "frontend" / "dist"
+    heartbeat_period_s: Annotated[float, Field(gt=0.0, le=10.0)] = 0.5
+    """How often the console tells each robot it is alive (the robot's watchdog is longer)."""
+    telemetry_archive_period_s: Annotated[float, Field(gt=0.0, le=60.0)] = 1.0
+    """Downsampling of the archived telemetry track; the live view gets every frame."""
+    ingest_batch_max: Annotated[int, Field(ge=1, le=10_000)] = 500
+    ingest_flush_s: Annotated[float, Field(gt=0.0, le=5.0)] = 0.05
+    """A batch of durable envelopes is committed when full or after this long."""
+
+    @model_validator(mode="after")
+    def _refuse_placeholder_secrets(self) -> Self:
+        if self.env == "development":
+            return self
+        secrets = [("operator_token", self.operator_token)]
+        secrets += [(f"robots[{r.robot_id}].token", r.token) for r in self.robots]
+        for name, value in secrets:
+            if value.get_secret_value().strip().lower() in _PLACEHOLDERS:
+                raise ValueError(f"{name} is a placeholder; set a real secret for {self.env}")
+        return self
+
+    @property
+    def viser_url(self) -> str:
+        return self.viser_public_url or f"http://{self.viser_host}:{self.viser_port}"
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """The process's settings, created once."""
+    return Settings()  # type: ignore[call-arg]  # operator_token comes from the environment

@@ -1,0 +1,114 @@
+"""The thin slice end to end: real robot and backend processes on free ports, a real archive."""
+
+from __future__ import annotations
+
+import time
+
+import httpx
+import pytest
+from sqlalchemy import create_engine, text
+
+from tests.utils.backend_process import BackendProcess
+from tests.utils.robot_process import RobotProcess
+
+ROUTE = {"highway": "G30", "direction": "up", "start_chainage_m": 1200.0, "length_m": 2000.0}
+
+
+def wait_for(predicate, timeout_s: float = 20.0, what: str = "condition"):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+@pytest.fixture(scope="module")
+def robot(tmp_path_factory):
+    with RobotProcess(tmp_path_factory.mktemp("robot"), robot_id="R1", speed=5.0) as proc:
+        yield proc
+
+
+@pytest.fixture(scope="module")
+def backend(tmp_path_factory, robot):
+    """One robot and one backend for the module: the tests below leave the robot e-stopped
+    only in the last test, and the others check validation that never reaches the robot."""
+    robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
+    with BackendProcess(tmp_path_factory.mktemp("backend"), robots=robots) as proc:
+        yield proc
+
+
+def robot_status(backend: BackendProcess) -> dict:
+    reply = httpx.get(f"{backend.url}/api/robots/R1", timeout=5)
+    reply.raise_for_status()
+    return reply.json()
+
+
+def command(backend: BackendProcess, body: dict) -> httpx.Response:
+    return httpx.post(
+        f"{backend.url}/api/robots/R1/commands", json=body, headers=backend.auth, timeout=5
+    )
+
+
+def stored_measurements(backend: BackendProcess, session_id: str) -> int:
+    engine = create_engine(backend.database_url)
+    try:
+        with engine.connect() as conn:
+            return conn.execute(
+                text("select count(*) from measurements where session_id = :s"), {"s": session_id}
+            ).scalar_one()
+    finally:
+        engine.dispose()
+
+
+def test_commands_need_the_operator_token(backend):
+    reply = httpx.post(f"{backend.url}/api/robots/R1/commands", json={"type": "estop"}, timeout=5)
+    assert reply.status_code == 401
+    assert reply.json()["detail"] == "missing or invalid operator token"
+
+
+def test_out_of_range_parameter_is_refused_naming_the_field(backend):
+    reply = command(backend, {"type": "set_params", "params": {"speed_max_mps": 3.0}})
+    assert reply.status_code == 422
+    assert reply.json()["detail"].startswith("params.speed_max_mps:")
+
+
+def test_start_without_route_is_refused_before_anything_is_sent(backend):
+    reply = command(backend, {"type": "start_session", "scenario": "paper"})
+    assert reply.status_code == 422
+    assert reply.json()["detail"].startswith("route:")
+
+
+def test_unknown_robot_is_404(backend):
+    reply = httpx.post(
+        f"{backend.url}/api/robots/nope/commands", json={"type": "stop"}, headers=backend.auth
+    )
+    assert reply.status_code == 404
+    assert reply.json()["detail"] == "no robot 'nope' is configured"
+
+
+def test_session_started_through_backend_reaches_the_archive_and_estop_reaches_robot(backend):
+    wait_for(lambda: robot_status(backend)["connected"], what="robot link")
+
+    reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
+    assert reply.status_code == 200, reply.text
+    assert reply.json()["ack"]["status"] == "accepted"
+    session_id = reply.json()["session_id"]
+
+    wait_for(lambda: stored_measurements(backend, session_id) >= 3, what="records in the archive")
+    session = httpx.get(f"{backend.url}/api/sessions/{session_id}", timeout=5).json()
+    assert session["status"] == "running"
+    assert session["measurements"] >= 3
+
+    reply = command(backend, {"type": "estop", "reason": "test"})
+    assert reply.json()["ack"]["status"] == "accepted"
+    wait_for(
+        lambda: (robot_status(backend)["telemetry"] or {}).get("mode") == "estop",
+        what="e-stop in the robot's telemetry",
+    )
+    assert robot_status(backend)["telemetry"]["estop_latched"] is True
+
+    refused = command(backend, {"type": "resume"}).json()["ack"]
+    assert refused["status"] == "refused"
+    assert "e-stop" in refused["reason"]

@@ -1,0 +1,1 @@
+"""Helpers shared by the test rooms: real processes on free ports, factories."""
