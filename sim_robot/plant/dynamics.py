@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from sim_robot.plant.forces import (
     aerodynamic_drag,
     centripetal_load,
+    impact_speed_ratio,
     slope_resistance,
     step_climb_slope,
 )
@@ -105,6 +106,24 @@ class RobotDynamics:
         self._kp = params.mass_kg / params.foc_time_constant_s
         self._ki = self._kp / params.foc_integral_time_s
         self._t_max = 2 * params.peak_torque_nm
+
+    def start_at_speed(self, speed_mps: float) -> None:
+        """Put the robot in steady motion at ``speed_mps`` (FOC integrator holding it).
+
+        For warm starts and tests: the integrator is set to the resistance at this
+        speed on the current grade (rolling friction, slope, drag in still air).
+        """
+        p = self.p
+        beta = math.atan(self.route.grade_at(self.chainage_m))
+        mu = p.rolling_mu + (p.sliding_mu - p.rolling_mu) * math.exp(
+            -abs(speed_mps) / p.stribeck_speed_mps
+        )
+        drag = aerodynamic_drag(
+            p.air_density_kgpm3, p.frontal_area_m2, p.drag_coefficient, speed_mps
+        )
+        friction = math.copysign(mu * self._N_static * math.cos(beta), speed_mps)
+        self._integral_n = friction + drag + slope_resistance(p.weight_n, beta)
+        self.speed_mps = self.wheel_speed_mps = speed_mps
 
     # -- geometry helpers ------------------------------------------------------
     def axle_positions(self) -> tuple[float, float]:
@@ -298,8 +317,7 @@ class RobotDynamics:
         edge = self._joints[i] - self._x0[i]
         ke = 0.5 * self.p.mass_kg * v * v
         if v > 0.0 and axle_old < edge <= axle_new:
-            sin_t = self._x0[i] / self.p.wheel_radius_m
-            ratio = math.sqrt(1.0 - 0.5 * sin_t * sin_t)
+            ratio = impact_speed_ratio(self._steps[i], self.p.wheel_radius_m)
             self.energy.impact_j += ke * (1.0 - ratio * ratio)
             self.impacts += 1
             return v * ratio, s_new

@@ -50,6 +50,10 @@ class FaultInjector:
             return None
         return params
 
+    def is_on(self, name: str) -> bool:
+        """Whether the fault is on now (for faults without parameters)."""
+        return self.active(name) is not None
+
     def consume(self, name: str) -> bool:
         """A one-shot fault: True once, then it is gone."""
         return self._faults.pop(name, None) is not None

@@ -17,6 +17,7 @@ __all__ = [
     "contact_forces",
     "driving_force",
     "friction_bound",
+    "impact_speed_ratio",
     "slope_resistance",
     "step_climb_slope",
 ]
@@ -112,3 +113,14 @@ def step_climb_slope(x_to_edge: float, r: float) -> float:
     panel has gone to zero.
     """
     return x_to_edge / math.sqrt(r * r - x_to_edge * x_to_edge)
+
+
+def impact_speed_ratio(step_m: float, r: float) -> float:
+    """Speed kept when one axle's wheel (half the mass) hits a step edge.
+
+    The wheel meets the edge at theta0 from vertical, cos(theta0) = (r - h)/r; the
+    velocity component along the radius into the edge, v sin(theta0), is lost on
+    that axle's half of the mass: v+/v = sqrt(1 - ½ sin²(theta0)).
+    """
+    sin_t = math.sqrt(2.0 * r * step_m - step_m * step_m) / r
+    return math.sqrt(1.0 - 0.5 * sin_t * sin_t)

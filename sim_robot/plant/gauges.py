@@ -89,7 +89,7 @@ class InspectionGauges:
         )
 
     def _failed(self, sensor: str) -> bool:
-        return self._faults.active(f"gauge_failure:{sensor}") is not None
+        return self._faults.is_on(f"gauge_failure:{sensor}")
 
     def post_detected(self, t_s: float, chainage_m: float, true_index: int | None) -> None:
         """The ultrasonic module's echo, archived; a true post gets a tilt reading later."""

@@ -51,6 +51,6 @@ class PostDetector:
         hits = [p.index for p in passed if self._rng.random() >= self.config.miss_probability]
         false = int(self._rng.poisson(self.config.false_per_km * (hi - lo) / 1000.0))
         false += int(self._faults.consume("post_detector_false_alarm"))
-        if self._faults.active("post_detector_blind"):
+        if self._faults.is_on("post_detector_blind"):
             return [], 0
         return hits, false

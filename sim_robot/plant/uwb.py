@@ -48,7 +48,7 @@ class UwbRanger:
         noise = float(rng.normal(0.0, c.noise_m))
         dropped = float(rng.random()) < c.dropout_probability
         outlier_draw, outlier_size = float(rng.random()), float(rng.random())
-        if dropped or true_range_m > c.max_range_m or self._faults.active("uwb_dropout"):
+        if dropped or true_range_m > c.max_range_m or self._faults.is_on("uwb_dropout"):
             return None
         value = true_range_m + c.bias_m + noise
         bias = self._faults.active("uwb_bias")

@@ -2,7 +2,8 @@
 
 The steady wind blows from ``from_deg`` relative to the route's start heading
 (0 = head wind). Gusts arrive as a Poisson process; each is a "1 − cos" pulse of
-seeded peak speed and duration added to the steady speed. Turbulence is an
+seeded peak speed and duration added to the steady speed (the strongest one when
+they overlap). Turbulence is an
 Ornstein–Uhlenbeck process. Only the component along the rail matters to eq. 6.
 """
 
@@ -56,13 +57,14 @@ class Wind:
         self._t_s = t_s
 
     def gust_at(self, t_s: float) -> float:
-        """Sum of the gust pulses active at ``t_s``."""
+        """The strongest gust pulse active at ``t_s`` (overlapping gusts do not stack)."""
         T = self.config.gust_duration_s
         i = int(np.searchsorted(self._gust_starts, t_s - T))
         j = int(np.searchsorted(self._gust_starts, t_s))
         total = 0.0
         for start, peak in zip(self._gust_starts[i:j], self._gust_peaks[i:j], strict=True):
-            total += 0.5 * float(peak) * (1.0 - math.cos(2.0 * math.pi * (t_s - start) / T))
+            pulse = 0.5 * float(peak) * (1.0 - math.cos(2.0 * math.pi * (t_s - start) / T))
+            total = max(total, pulse)
         return total
 
     def speed_at(self, t_s: float) -> float:

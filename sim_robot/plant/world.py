@@ -109,7 +109,7 @@ class PlantWorld:
             self.robot.overcurrent = True
         if measure_coating:
             self.gauges.request_coating(self.t_s, self.robot.speed_mps)
-        if self.faults.active("leader_stop"):
+        if self.faults.is_on("leader_stop"):
             self.leader.speed_mps = 0.0
             self.leader.t_s += dt_s
         else:

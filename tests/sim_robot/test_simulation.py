@@ -63,3 +63,54 @@ def test_time_advances_by_the_step_without_drift():
     robot = SimulatedRobot(load_scenario("paper"))
     _run(robot, 0.0, 100.0)
     assert robot.t_s == 100.0
+
+
+def test_scripted_scenario_leader_follows_its_csv():
+    robot = SimulatedRobot(load_scenario("scripted"))
+    _run(robot, 0.0, 40.0)
+    truth = robot.truth()
+    assert truth.leader_planned_speed_mps == 1.0
+    assert 25.0 < truth.control_distance_m < 40.0
+
+
+def test_leader_stop_fault_halts_the_leader():
+    robot = SimulatedRobot(load_scenario("paper"))
+    _run(robot, 0.0, 10.0)
+    robot.faults.leader_stop(5.0)
+    before = robot.truth().leader_chainage_m
+    _run(robot, 0.0, 5.0)
+    assert robot.truth().leader_chainage_m == before
+    _run(robot, 0.0, 2.0)
+    assert robot.truth().leader_chainage_m > before
+
+
+def test_overcurrent_fault_cuts_torque_until_torque_is_disabled():
+    robot = SimulatedRobot(load_scenario("paper"))
+    _run(robot, 0.5, 5.0)
+    robot.faults.motor_overcurrent()
+    samples = _run(robot, 0.5, 5.0)
+    assert samples[-1].overcurrent and robot.truth().motor_torque_nm == 0.0
+    assert robot.truth().robot_speed_mps == 0.0
+    robot.step(MotionCommand(speed_mps=0.0, torque_enabled=False), 0.2)
+    samples = _run(robot, 0.5, 5.0)
+    assert not samples[-1].overcurrent
+    assert robot.truth().robot_speed_mps > 0.4
+
+
+def test_post_detection_is_a_flag_per_sample_and_an_archived_reading():
+    robot = SimulatedRobot(load_scenario("paper"))
+    samples = _run(robot, 0.7, 30.0)
+    readings = robot.drain_readings()
+    posts = [r for r in readings if r.kind == "post_detected"]
+    assert sum(m.post_detected for m in samples) == len(posts) > 3
+    assert robot.drain_readings() == []
+    kinds = {r.kind for r in readings}
+    assert {"plate_thickness", "centre_height", "post_tilt", "post_detected"} <= kinds
+
+
+def test_uwb_dropout_fault_gives_none_ranges():
+    robot = SimulatedRobot(load_scenario("paper"))
+    robot.faults.uwb_dropout(2.0)
+    samples = _run(robot, 0.0, 2.0)
+    assert all(m.uwb_range_m is None for m in samples[:-1])
+    assert _run(robot, 0.0, 1.0)[-1].uwb_range_m is not None
