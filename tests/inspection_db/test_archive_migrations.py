@@ -1,0 +1,72 @@
+"""Migrations: Alembic builds the schema from empty; a test fails if models and migrations drift."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from alembic.autogenerate import compare_metadata
+from alembic.migration import MigrationContext
+from sqlalchemy import Column, Integer, MetaData, Table, inspect
+
+from inspection_db import upgrade
+from inspection_db.models import Base
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _differences(engine, metadata):
+    with engine.connect() as conn:
+        context = MigrationContext.configure(conn, opts={"compare_type": True})
+        return compare_metadata(context, metadata)
+
+
+def test_upgrade_from_empty_builds_every_table(empty_engine):
+    upgrade(empty_engine)
+    tables = set(inspect(empty_engine).get_table_names())
+    assert set(Base.metadata.tables) | {"alembic_version"} == tables
+
+
+def test_the_migrated_schema_matches_the_models(empty_engine):
+    upgrade(empty_engine)
+    assert _differences(empty_engine, Base.metadata) == []
+
+
+def test_the_comparison_sees_a_table_the_migrations_lack(empty_engine):
+    upgrade(empty_engine)
+    drifted = MetaData()
+    for table in Base.metadata.tables.values():
+        table.to_metadata(drifted)
+    Table("post_photos", drifted, Column("id", Integer, primary_key=True))
+    assert [diff[0] for diff in _differences(empty_engine, drifted)] == ["add_table"]
+
+
+def test_upgrading_an_archive_at_head_changes_nothing(empty_engine):
+    upgrade(empty_engine)
+    upgrade(empty_engine)
+    assert _differences(empty_engine, Base.metadata) == []
+
+
+def test_the_alembic_command_line_upgrades_an_empty_archive(archive_url, empty_engine):
+    completed = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "alembic",
+            "-c",
+            "inspection_db/alembic.ini",
+            "-x",
+            f"url={archive_url}",
+            "upgrade",
+            "head",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "GUARDRAIL_ARCHIVE_URL": "sqlite:////nonexistent/not-this-one.sqlite"},
+    )
+    assert completed.returncode == 0, completed.stderr
+    assert "measurements" in inspect(empty_engine).get_table_names()
