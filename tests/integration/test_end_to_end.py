@@ -2,26 +2,13 @@
 
 from __future__ import annotations
 
-import time
-
 import httpx
 import pytest
 from sqlalchemy import create_engine, text
 
 from tests.utils.backend_process import BackendProcess
+from tests.utils.console import ROUTE, command, robot_status, wait_for
 from tests.utils.robot_process import RobotProcess
-
-ROUTE = {"highway": "G30", "direction": "up", "start_chainage_m": 1200.0, "length_m": 2000.0}
-
-
-def wait_for(predicate, timeout_s: float = 20.0, what: str = "condition"):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 @pytest.fixture(scope="module")
@@ -37,18 +24,6 @@ def backend(tmp_path_factory, robot):
     robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
     with BackendProcess(tmp_path_factory.mktemp("backend"), robots=robots) as proc:
         yield proc
-
-
-def robot_status(backend: BackendProcess) -> dict:
-    reply = httpx.get(f"{backend.url}/api/robots/R1", timeout=5)
-    reply.raise_for_status()
-    return reply.json()
-
-
-def command(backend: BackendProcess, body: dict) -> httpx.Response:
-    return httpx.post(
-        f"{backend.url}/api/robots/R1/commands", json=body, headers=backend.auth, timeout=5
-    )
 
 
 def stored_measurements(backend: BackendProcess, session_id: str) -> int:

@@ -1,0 +1,69 @@
+"""kill -9 the backend mid-session: after a restart the archive holds what the robot sent."""
+
+from __future__ import annotations
+
+import httpx
+from sqlalchemy import create_engine, text
+
+from tests.utils.backend_process import BackendProcess
+from tests.utils.console import ROUTE, command, robot_status, wait_for
+from tests.utils.robot_process import RobotProcess
+
+
+def archived_seqs(database_url: str, robot_id: str, boot_id: str) -> list[int]:
+    """Every durable seq of this robot boot the archive holds, doubles included."""
+    engine = create_engine(database_url)
+    try:
+        with engine.connect() as conn:
+            rows = conn.execute(
+                text(
+                    "select seq from measurements where robot_id = :r and boot_id = :b "
+                    "union all select seq from events where robot_id = :r and boot_id = :b"
+                ),
+                {"r": robot_id, "b": boot_id},
+            )
+            return sorted(seq for (seq,) in rows)
+    except Exception:  # the schema may not exist yet while the backend starts
+        return []
+    finally:
+        engine.dispose()
+
+
+def robot_last_seq(robot: RobotProcess) -> int:
+    return httpx.get(f"{robot.url}/v1/info", headers=robot.headers, timeout=5).json()["last_seq"]
+
+
+def test_archive_holds_every_robot_seq_once_after_backend_kill9(tmp_path):
+    with RobotProcess(tmp_path / "robot", robot_id="R1", speed=10.0) as robot:
+        robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
+        backend = BackendProcess(tmp_path / "backend", robots=robots).start()
+        try:
+            wait_for(lambda: robot_status(backend)["connected"], what="robot link")
+            reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
+            assert reply.json()["ack"]["status"] == "accepted", reply.text
+            boot_id = httpx.get(f"{robot.url}/v1/info", headers=robot.headers).json()["boot_id"]
+            wait_for(
+                lambda: len(archived_seqs(backend.database_url, "R1", boot_id)) >= 10,
+                what="first records archived",
+            )
+
+            backend.kill9()
+            before = robot_last_seq(robot)
+            wait_for(lambda: robot_last_seq(robot) >= before + 5, what="records while down")
+
+            backend.start()
+            wait_for(lambda: robot_status(backend)["connected"], what="link after restart")
+            assert command(backend, {"type": "stop"}).json()["ack"]["status"] == "accepted"
+            wait_for(
+                lambda: (robot_status(backend)["telemetry"] or {}).get("mode") == "idle",
+                what="robot idle after stop",
+            )
+            last = robot_last_seq(robot)
+            wait_for(
+                lambda: len(archived_seqs(backend.database_url, "R1", boot_id)) >= last,
+                what="archive caught up with the robot",
+            )
+            seqs = archived_seqs(backend.database_url, "R1", boot_id)
+            assert seqs == list(range(1, last + 1))
+        finally:
+            backend.stop()
