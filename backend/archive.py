@@ -36,9 +36,10 @@ from robot_api import (
     TelemetryEnvelope,
 )
 
-__all__ = ["Archive", "NotFound"]
+__all__ = ["PROFILES", "Archive", "Conflict", "NotFound"]
 
 NotFound = db.NotFound
+Conflict = db.Conflict
 T = TypeVar("T")
 
 PROFILES = {"cn": "china-jtt281-jtgd81", "us": "us-aashto-m180"}

@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, HTTPException, Query, status
 from pydantic import BaseModel, Field
 
-from backend.archive import NotFound
+from backend.archive import Conflict, NotFound
 from backend.deps import ArchiveDep, Operator
 
 router = APIRouter(prefix="/api/defects", tags=["archive"])
@@ -46,3 +46,5 @@ async def acknowledge(
         return await archive.acknowledge_defect(defect_id, body.by)
     except NotFound as exc:
         raise HTTPException(status.HTTP_404_NOT_FOUND, str(exc)) from exc
+    except Conflict as exc:
+        raise HTTPException(status.HTTP_409_CONFLICT, str(exc)) from exc

@@ -8,7 +8,6 @@ import pytest
 
 from backend.viser_scene import MAX_MARKS, MODE_COLOURS, TILE_LENGTH_M, SceneView
 from robot_api import Mode
-from tests.utils.backend_process import free_port
 
 
 def telemetry(**overrides):
@@ -30,7 +29,7 @@ def telemetry(**overrides):
 
 @pytest.fixture(scope="module")
 def scene():
-    view = SceneView("127.0.0.1", free_port())
+    view = SceneView("127.0.0.1", 0)  # port 0: the OS picks a free one
     view.start()
     yield view
     view.stop()
@@ -118,10 +117,10 @@ def test_show_route_redraws_with_the_given_post_spacing_and_checks_it(scene):
 
 
 def test_stop_releases_the_port():
-    port = free_port()
-    view = SceneView("127.0.0.1", port)
+    view = SceneView("127.0.0.1", 0)
     view.start()
-    assert view.port == port
+    port = view.port
+    assert port > 0
     view.stop()
     again = SceneView("127.0.0.1", port)
     again.start()

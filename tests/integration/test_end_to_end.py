@@ -87,3 +87,25 @@ def test_session_started_through_backend_reaches_the_archive_and_estop_reaches_r
     refused = command(backend, {"type": "resume"}).json()["ack"]
     assert refused["status"] == "refused"
     assert "e-stop" in refused["reason"]
+
+
+def test_every_operator_command_is_audited_with_the_robots_answer(backend):
+    """Runs after the session test above: start, estop and the refused resume are on record."""
+    engine = create_engine(backend.database_url)
+    try:
+        with engine.connect() as conn:
+            rows = conn.execute(
+                text(
+                    "select command, issued_by, accepted, reason from command_audit "
+                    "where robot_id = 'R1' order by id"
+                )
+            ).all()
+    finally:
+        engine.dispose()
+    by_command = {row.command: row for row in rows}
+    assert bool(by_command["start_session"].accepted) is True
+    assert bool(by_command["estop"].accepted) is True
+    assert bool(by_command["resume"].accepted) is False
+    assert "e-stop" in by_command["resume"].reason
+    assert {row.issued_by for row in rows} == {"operator"}
+    assert "heartbeat" not in by_command

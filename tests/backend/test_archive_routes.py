@@ -1,0 +1,136 @@
+"""The archive's REST API over a real backend process and a seeded SQLite archive."""
+
+from __future__ import annotations
+
+import csv
+import io
+from datetime import UTC, datetime, timedelta
+
+import httpx
+import pytest
+
+import inspection_db as db
+from tests.utils.backend_process import BackendProcess
+
+POSTS = 40
+THIN_POSTS = {7, 19, 33}  # plate 3.2 mm: below 90 % of the 4 mm nominal -> fail
+T0 = datetime(2026, 12, 1, 9, 0, tzinfo=UTC)
+
+
+def seed(url: str) -> None:
+    engine = db.make_engine(url)
+    db.upgrade(engine)
+    route = db.ensure_route(
+        engine, highway_code="G30", direction="up", chainage_origin_m=1200.0, length_m=400.0
+    )
+    db.create_session(
+        engine, robot_id="R9", route_id=route.id, session_id="S1", started_at=T0,
+        standard_profile="china-jtt281-jtgd81",
+    )  # fmt: skip
+    items = []
+    for post in range(1, POSTS + 1):
+        chainage = 4.0 * post
+        t = T0 + timedelta(seconds=6 * post)
+        thickness = 3.2 if post in THIN_POSTS else 4.1
+        for kind, value, unit in (
+            ("post_detected", 1.0, "count"),
+            ("plate_thickness", thickness, "mm"),
+            ("centre_height", 601.0, "mm"),
+        ):
+            items.append(
+                db.IngestMeasurement(
+                    robot_id="R9", boot_id="b1", seq=len(items) + 1, session_id="S1", t=t,
+                    kind=kind, value=value, unit=unit, chainage_m=chainage, post_number=post,
+                    sensor="test", quality=1.0,
+                )
+            )  # fmt: skip
+    db.ingest(engine, items)
+    engine.dispose()
+
+
+@pytest.fixture(scope="module")
+def backend(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("archive-api")
+    url = f"sqlite:///{workdir / 'archive.sqlite'}"
+    seed(url)
+    with BackendProcess(workdir, robots=[], database_url=url) as proc:
+        yield proc
+
+
+def get(backend, path: str, **params) -> httpx.Response:
+    return httpx.get(f"{backend.url}{path}", params=params, timeout=5)
+
+
+def test_sessions_list_summarises_what_was_measured(backend):
+    body = get(backend, "/api/sessions").json()
+    assert body["count"] == 1
+    session = body["data"][0]
+    assert session["id"] == "S1"
+    assert session["measurements"] == 3 * POSTS
+    assert session["fails"] == len(THIN_POSTS)
+    assert session["route"]["highway_code"] == "G30"
+
+
+def test_measurements_page_through_in_chainage_order_with_a_cursor(backend):
+    seen, after = [], None
+    while True:
+        params = {"kind": "plate_thickness", "limit": 7} | ({"after": after} if after else {})
+        page = get(backend, "/api/sessions/S1/measurements", **params).json()
+        seen += page["data"]
+        after = page["next"]
+        if after is None:
+            break
+    assert [m["post_number"] for m in seen] == list(range(1, POSTS + 1))
+    assert all(m["kind"] == "plate_thickness" for m in seen)
+
+
+def test_measurements_filter_by_verdict_and_chainage(backend):
+    fails = get(backend, "/api/sessions/S1/measurements", verdict="fail").json()["data"]
+    assert {m["post_number"] for m in fails} == THIN_POSTS
+    window = get(
+        backend, "/api/sessions/S1/measurements", chainage_min=40.0, chainage_max=80.0,
+        kind="centre_height",
+    ).json()["data"]  # fmt: skip
+    assert [m["post_number"] for m in window] == list(range(10, 21))
+
+
+def test_bad_cursor_is_a_422_naming_the_parameter(backend):
+    reply = get(backend, "/api/sessions/S1/measurements", after="not-a-cursor")
+    assert reply.status_code == 422
+    assert reply.json()["detail"].startswith("after:")
+
+
+def test_unknown_session_is_404(backend):
+    reply = get(backend, "/api/sessions/nope/measurements")
+    assert reply.status_code == 404
+    assert reply.json()["detail"] == "no session 'nope'"
+
+
+def test_csv_export_has_a_header_and_every_measurement(backend):
+    reply = get(backend, "/api/sessions/S1/measurements.csv")
+    assert reply.headers["content-type"].startswith("text/csv")
+    rows = list(csv.DictReader(io.StringIO(reply.text)))
+    assert len(rows) == 3 * POSTS
+    assert {r["verdict"] for r in rows if r["kind"] == "plate_thickness"} == {"ok", "fail"}
+
+
+def test_per_post_table_has_one_row_per_post_with_its_worst_verdict(backend):
+    posts = get(backend, "/api/sessions/S1/posts").json()["data"]
+    assert [p["post_number"] for p in posts] == list(range(1, POSTS + 1))
+    assert {p["post_number"] for p in posts if p["verdict"] == "fail"} == THIN_POSTS
+
+
+def test_defects_are_listed_and_acknowledged_once_with_the_operator_token(backend):
+    defects = get(backend, "/api/defects", session_id="S1").json()["data"]
+    fail = [d for d in defects if d["severity"] == "fail"]
+    assert {d["post_number"] for d in fail} == THIN_POSTS
+    target = f"{backend.url}/api/defects/{fail[0]['id']}/acknowledge"
+
+    assert httpx.post(target, json={"by": "eng"}).status_code == 401
+    acked = httpx.post(target, json={"by": "eng"}, headers=backend.auth).json()
+    assert acked["acknowledged_by"] == "eng"
+    again = httpx.post(target, json={"by": "eng"}, headers=backend.auth)
+    assert again.status_code == 409
+    assert "already" in again.json()["detail"]
+    open_ones = get(backend, "/api/defects", session_id="S1", acknowledged="false").json()
+    assert fail[0]["id"] not in {d["id"] for d in open_ones["data"]}

@@ -1,0 +1,63 @@
+"""The backend's settings fail fast on missing or placeholder secrets."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+from pydantic import ValidationError
+
+from backend.fleet import Fleet
+from backend.live_hub import LiveHub
+from backend.settings import Settings
+
+
+def make(monkeypatch, **env: str) -> Settings:
+    for key in list(os.environ):
+        if key.startswith("GUARDRAIL_"):
+            monkeypatch.delenv(key)
+    for key, value in env.items():
+        monkeypatch.setenv(f"GUARDRAIL_{key}", value)
+    return Settings()
+
+
+def test_operator_token_has_no_default(monkeypatch):
+    with pytest.raises(ValidationError, match="operator_token"):
+        make(monkeypatch)
+
+
+def test_placeholder_secret_is_refused_outside_development(monkeypatch):
+    assert make(monkeypatch, OPERATOR_TOKEN="changeme").env == "development"
+    with pytest.raises(ValidationError, match="operator_token is a placeholder"):
+        make(monkeypatch, OPERATOR_TOKEN="changeme", ENV="production")
+
+
+def test_placeholder_robot_token_is_refused_naming_the_robot(monkeypatch):
+    robots = json.dumps([{"robot_id": "R1", "url": "http://10.0.0.5:8100", "token": "secret"}])
+    with pytest.raises(ValidationError, match=r"robots\[R1\]\.token is a placeholder"):
+        make(monkeypatch, OPERATOR_TOKEN="a-real-one", ENV="production", ROBOTS=robots)
+
+
+def test_robots_come_from_a_json_list(monkeypatch):
+    robots = [
+        {"robot_id": "R1", "url": "http://127.0.0.1:8100", "token": "t1"},
+        {"robot_id": "R2", "url": "http://127.0.0.1:8101", "token": "t2"},
+    ]
+    settings = make(monkeypatch, OPERATOR_TOKEN="x", ROBOTS=json.dumps(robots))
+    assert [r.robot_id for r in settings.robots] == ["R1", "R2"]
+    assert settings.robots[1].token.get_secret_value() == "t2"
+    assert "t2" not in repr(settings)
+
+
+def test_robot_url_must_be_http(monkeypatch):
+    robots = json.dumps([{"robot_id": "R1", "url": "ftp://x", "token": "t"}])
+    with pytest.raises(ValidationError, match="url"):
+        make(monkeypatch, OPERATOR_TOKEN="x", ROBOTS=robots)
+
+
+def test_a_robot_listed_twice_is_refused(monkeypatch):
+    robot = {"robot_id": "R1", "url": "http://127.0.0.1:8100", "token": "t"}
+    settings = make(monkeypatch, OPERATOR_TOKEN="x", ROBOTS=json.dumps([robot, robot]))
+    with pytest.raises(ValueError, match="robot_id 'R1' is listed twice"):
+        Fleet(settings, archive=None, hub=LiveHub())  # type: ignore[arg-type]
