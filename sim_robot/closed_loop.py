@@ -1,0 +1,116 @@
+"""Plant + sensors + motion stack on one control tick: the closed loop everything runs.
+
+``run``, ``reproduce``, the benchmarks and the real-time robot process all drive the same
+:class:`ClosedLoop`. One :meth:`ClosedLoop.step` is one control tick: sample the sensors,
+let the motion stack decide, advance the plant by the stack's own period (Δt = 0.2 s
+while tracking, 20 ms while crossing a joint or stopping; the plant sub-steps finely near
+joints by itself). External requests (operator commands, safety holds) go through
+:meth:`request`, :meth:`hold` and :meth:`release_hold` between ticks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sim_robot.control.config import ControlConfig
+from sim_robot.control.events import ControlEvent
+from sim_robot.control.interfaces import Measurements, MotionCommand
+from sim_robot.control.motion_stack import MotionStack, RequestResult, StackStatus
+from sim_robot.plant import InspectionReading, Truth
+from sim_robot.scenario import Scenario
+from sim_robot.simulation import SimulatedRobot
+
+__all__ = ["ClosedLoop", "Tick"]
+
+
+@dataclass(frozen=True, slots=True)
+class Tick:
+    """What one control tick did."""
+
+    t_s: float
+    """Simulated time at the end of the tick."""
+    dt_s: float
+    measurements: Measurements
+    """The sample the stack acted on (taken at the start of the tick)."""
+    command: MotionCommand
+    truth: Truth | None
+    """Ground truth at the end of the tick (None when ``keep_truth`` is off)."""
+    events: list[ControlEvent]
+    readings: list[InspectionReading]
+
+
+class ClosedLoop:
+    """One simulated robot under one motion stack, stepped a control tick at a time."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        controller: str = "mpc",
+        seed: int | None = None,
+        *,
+        control: ControlConfig | None = None,
+        leader_preview: bool = False,
+        start: bool = True,
+        keep_truth: bool = True,
+    ) -> None:
+        """``control`` overrides the scenario's ``[control]`` table; ``leader_preview``
+        shares the leader's planned speeds (its stops) with the MPC; ``start`` issues the
+        operator's ``start`` before the first tick."""
+        self.scenario = scenario
+        self.config = control or ControlConfig.from_mapping(scenario.control)
+        self.robot = SimulatedRobot(scenario, seed)
+        self.stack = MotionStack(self.config, controller)
+        self.keep_truth = keep_truth
+        if leader_preview:
+            leader = self.robot.world.leader
+            self.stack.set_leader_preview(
+                lambda times: [leader.planned_speed(float(t)) for t in times]
+            )
+        if start:
+            self.stack.step(self.robot.measure())
+            self.request("start")
+
+    @property
+    def t_s(self) -> float:
+        return self.robot.t_s
+
+    @property
+    def status(self) -> StackStatus:
+        return self.stack.status
+
+    def request(self, name: str) -> RequestResult:
+        """Operator request: start, pause, resume, stop, estop, reset_estop, reset_fault."""
+        return self.stack.request(name)
+
+    def hold(self, cause: str) -> RequestResult:
+        """Impose a safety hold (``heartbeat_lost``, …); see :meth:`MotionStack.hold`."""
+        return self.stack.hold(cause)
+
+    def release_hold(self, cause: str) -> RequestResult:
+        return self.stack.release_hold(cause)
+
+    def step(self) -> Tick:
+        """One control tick."""
+        m = self.robot.measure()
+        command = self.stack.step(m)
+        dt = self.stack.period_s
+        self.robot.step(command, dt)
+        return Tick(
+            t_s=self.robot.t_s,
+            dt_s=dt,
+            measurements=m,
+            command=command,
+            truth=self.robot.truth() if self.keep_truth else None,
+            events=self.stack.drain_events(),
+            readings=self.robot.drain_readings(),
+        )
+
+    def run(self, duration_s: float, on_tick=None) -> int:
+        """Tick until ``duration_s`` more simulated seconds have passed; returns the ticks."""
+        end, n = self.robot.t_s + duration_s, 0
+        while self.robot.t_s < end - 1e-9:
+            tick = self.step()
+            n += 1
+            if on_tick is not None:
+                on_tick(tick)
+        return n

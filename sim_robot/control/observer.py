@@ -1,0 +1,133 @@
+"""Estimate the control distance x and the leader's motion d from UWB range differencing.
+
+A three-state Kalman filter on s = [x, d, ḋ]: x the control distance (m), d the leader's
+speed projected on the median rail (m/s, the disturbance of eq. 14), ḋ its rate (the
+leader brakes and pulls away at a steady ~0.5 m/s²). Between samples
+x' = x + Δt (d − v_robot) + ½Δt² ḋ with v_robot the measured wheel speed, d' = d + Δt ḋ,
+and ḋ is a random walk (white jerk).
+The measurement is x recovered from the range by the nonlinear (and curve) compensation of
+:mod:`~sim_robot.control.geometry`; its variance is the UWB variance times (∂x/∂y)² =
+(y/x)², so near abeam (x ≈ 0) the filter trusts its prediction, as it should.
+
+The leader stops and starts abruptly: when the normalised innovation stays large for a few
+samples the filter treats it as a manoeuvre and widens its uncertainty on d, so the
+estimate follows a stop within about a second instead of drifting. Outliers (one sample
+beyond the gate) are rejected and counted.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim_robot.control.geometry import control_distance_from_range
+
+__all__ = ["LeaderObserver", "ObserverConfig"]
+
+
+@dataclass(frozen=True, slots=True)
+class ObserverConfig:
+    """Standard deviation of one UWB range sample."""
+
+    range_sigma_m: float = 0.05
+    leader_jerk_sigma_mps3: float = 0.05
+    """Process noise on ḋ while the leader drives steadily."""
+    manoeuvre_jerk_mps3: float = 1.0
+    """Process noise on ḋ once a manoeuvre (stop/start) is detected."""
+    manoeuvre_nis: float = 4.0
+    """Normalised innovation² above which a sample counts towards a manoeuvre."""
+    manoeuvre_samples: int = 2
+    """Consecutive large innovations that declare a manoeuvre."""
+    outlier_nis: float = 100.0
+    """One sample beyond this gate is rejected as an outlier."""
+    x_floor_m: float = 1.0
+    """Floor on x in ∂x/∂y = y/x, so abeam samples get a large but finite variance."""
+    leader_speed_bound_mps: float = 5.0
+    """Physical bound on |d| (the leader inspects at walking pace); beyond it is clipped."""
+    leader_side: int = -1
+    """−1 leader to the robot's right, +1 to its left (see geometry)."""
+    antenna_height_difference_m: float = 0.0
+    """Height of the leader's UWB antenna above the robot's; adds to D in quadrature."""
+
+
+class LeaderObserver:
+    """Kalman filter for [x, d]; call :meth:`predict` every tick, :meth:`correct` per sample."""
+
+    def __init__(self, config: ObserverConfig | None = None, d_prior_mps: float = 0.0) -> None:
+        self.config = config or ObserverConfig()
+        self.d_prior_mps = d_prior_mps
+        self.s = np.zeros(3)
+        self.P = np.diag([1e4, 1.0, 0.25])
+        self.initialised = False
+        self.outliers = 0
+        self.clipped = 0
+        self._large = 0
+        self._manoeuvre = 0
+
+    @property
+    def x_m(self) -> float:
+        return float(self.s[0])
+
+    @property
+    def d_mps(self) -> float:
+        return float(self.s[1])
+
+    @property
+    def d_rate_mps2(self) -> float:
+        """ḋ: the leader's estimated acceleration, projected on the median rail."""
+        return float(self.s[2])
+
+    @property
+    def x_sigma_m(self) -> float:
+        return math.sqrt(max(self.P[0, 0], 0.0))
+
+    def predict(self, dt_s: float, robot_speed_mps: float, alpha: float = 0.0) -> None:
+        """Propagate over dt (discretised eq. 14 with β = −1, the robot's own rail)."""
+        if dt_s <= 0 or not self.initialised:
+            return
+        c = self.config
+        j = c.manoeuvre_jerk_mps3 if self._manoeuvre > 0 else c.leader_jerk_sigma_mps3
+        self._manoeuvre = max(0, self._manoeuvre - 1)
+        h = dt_s
+        F = np.array([[1.0 - alpha * h, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
+        self.s = F @ self.s
+        self.s[0] -= h * robot_speed_mps
+        G = np.array([h**3 / 6.0, 0.5 * h * h, h])
+        self.P = F @ self.P @ F.T + np.outer(G, G) * j * j
+        self._bound_d()
+
+    def correct(self, range_m: float, lateral_distance_m: float, curvature_1pm: float) -> bool:
+        """Fuse one range sample; False when it was rejected as an outlier."""
+        c = self.config
+        D = math.hypot(lateral_distance_m, c.antenna_height_difference_m)
+        x_meas, _exact = control_distance_from_range(range_m, D, curvature_1pm, c.leader_side)
+        gain = range_m / max(x_meas, c.x_floor_m)
+        r = (c.range_sigma_m * gain) ** 2
+        if not self.initialised:
+            self.s = np.array([x_meas, self.d_prior_mps, 0.0])
+            self.P = np.diag([r, 1.0, 0.25])
+            self.initialised = True
+            return True
+        innovation = x_meas - self.s[0]
+        S = self.P[0, 0] + r
+        nis = innovation * innovation / S
+        if nis > c.outlier_nis and self._large == 0:
+            self.outliers += 1
+            self._large += 1
+            return False
+        self._large = self._large + 1 if nis > c.manoeuvre_nis else 0
+        if self._large >= c.manoeuvre_samples:
+            self._manoeuvre = 5 * c.manoeuvre_samples
+        K = self.P[:, 0] / S
+        self.s = self.s + K * innovation
+        self.P = self.P - np.outer(K, self.P[0, :])
+        self._bound_d()
+        return True
+
+    def _bound_d(self) -> None:
+        bound = self.config.leader_speed_bound_mps
+        if abs(self.s[1]) > bound:
+            self.s[1] = math.copysign(bound, self.s[1])
+            self.clipped += 1

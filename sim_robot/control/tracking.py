@@ -1,0 +1,129 @@
+"""Collaborative tracking on one interface: the LTV-MPC (with its fallback) or the PID baseline.
+
+Both take the observer's estimates and return a speed set-point once per control period
+Δt; between periods the last set-point is held (zero-order hold, as eq. 15 assumes).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from sim_robot.control.config import ControlConfig
+from sim_robot.control.ltv_mpc import LtvMpc, MpcSolution, MpcWeights
+from sim_robot.control.pid import PidTracker
+
+__all__ = ["LeaderPreview", "MpcTracking", "PidTracking", "TrackingStep"]
+
+LeaderPreview = Callable[[np.ndarray], np.ndarray]
+"""The leader's planned speed (m/s, along its own path) at the given controller times."""
+
+
+class TrackingStep:
+    """One tracking decision: the set-point and, for the MPC, how the solve went."""
+
+    __slots__ = ("fallback", "solution", "speed_mps")
+
+    def __init__(
+        self, speed_mps: float, solution: MpcSolution | None = None, fallback: str | None = None
+    ):
+        self.speed_mps = speed_mps
+        self.solution = solution
+        self.fallback = fallback
+
+
+class MpcTracking:
+    """LTV-MPC tracking (eq. 14–17) with the disturbance forecast and the stated fallback."""
+
+    name = "mpc"
+
+    def __init__(self, config: ControlConfig) -> None:
+        c = config.mpc
+        self.config = config
+        self.mpc = LtvMpc(
+            N=c.N,
+            dt=c.dt,
+            weights=MpcWeights(Q=c.Q, R=c.R, T=c.T, W=c.W),
+            band=c.band_m,
+            v_min=c.tracking_v_min,
+            v_max=c.tracking_v_max,
+            a_max=c.a_max,
+            eps=c.eps,
+        )
+        self.preview: LeaderPreview | None = None
+        self._horizon_s = np.arange(c.N) * c.dt
+        self._since_good = 0
+        self.consecutive_failures = 0
+        self.failures = 0
+
+    @property
+    def dt(self) -> float:
+        return self.config.mpc.dt
+
+    def forecast(self, t_s: float, d_hat: float, d_rate: float, rho: float) -> np.ndarray:
+        """d over the horizon: the estimate extrapolated, or the leader's plan if previewed.
+
+        Without a preview, d(t) = d̂ + ḋ̂·min(t, extrapolate_s). Either way d is kept
+        within [0, v_max]: the leader does not reverse, and a leader faster than the robot
+        can follow changes nothing in the plan (full speed) but makes the band slacks grow
+        without bound over the horizon, which only ill-conditions the QP. A previewed plan
+        gives the leader's speed along its own path; dividing by the arc-length ratio ρ
+        projects it on the median rail.
+        """
+        c = self.config
+        if self.preview is not None:
+            d = np.asarray(self.preview(t_s + self._horizon_s), float) / rho
+        else:
+            d = d_hat + np.minimum(self._horizon_s, c.mpc.extrapolate_s) * d_rate
+        return np.clip(d, 0.0, c.mpc.tracking_v_max)
+
+    def step(
+        self, t_s: float, x_hat: float, d: np.ndarray | float, u_prev: float, alpha: float
+    ) -> TrackingStep:
+        c = self.config.mpc
+        sol = self.mpc.solve(x_hat, d, u_prev, c.target_control_distance_m, alpha=alpha)
+        if sol.success:
+            self._since_good = 0
+            self.consecutive_failures = 0
+            return TrackingStep(float(np.clip(sol.u[0], c.tracking_v_min, c.tracking_v_max)), sol)
+        self._since_good += 1
+        self.consecutive_failures += 1
+        self.failures += 1
+        u, kind = self.mpc.fallback_plan(u_prev, self._since_good)
+        return TrackingStep(u, sol, kind)
+
+    def reset(self) -> None:
+        self.mpc.reset()
+        self._since_good = self.mpc.N
+
+
+class PidTracking:
+    """The PID baseline with the MPC's constraints (speed bounds, |Δv| ≤ a_max Δt)."""
+
+    name = "pid"
+
+    def __init__(self, config: ControlConfig) -> None:
+        c = config.mpc
+        self.config = config
+        self.pid = PidTracker(
+            config.pid, dt=c.dt, v_min=c.tracking_v_min, v_max=c.tracking_v_max, a_max=c.a_max
+        )
+        self.preview: LeaderPreview | None = None
+        self.consecutive_failures = 0
+        self.failures = 0
+
+    @property
+    def dt(self) -> float:
+        return self.config.mpc.dt
+
+    def forecast(self, t_s: float, d_hat: float, d_rate: float, rho: float) -> float:
+        return d_hat
+
+    def step(
+        self, t_s: float, x_hat: float, d: np.ndarray | float, u_prev: float, alpha: float
+    ) -> TrackingStep:
+        return TrackingStep(self.pid.step(x_hat, self.config.mpc.target_control_distance_m, u_prev))
+
+    def reset(self) -> None:
+        self.pid.reset()
