@@ -13,6 +13,8 @@ export interface RobotStatus {
   telemetry: Telemetry | null;
   last_seen: string | null;
   session_id: string | null;
+  /** Why the link to the robot is down, if it is. */
+  last_error?: string | null;
 }
 
 export type LiveFrame =
@@ -45,53 +47,101 @@ export interface CommandReply {
   session_id?: string;
 }
 
+/** A route as the archive keeps it (`chainage_origin_m` = road chainage at odometry 0). */
+export interface ArchiveRoute {
+  id: number;
+  highway_code: string;
+  direction: "up" | "down";
+  name: string;
+  chainage_origin_m: number;
+  length_m: number;
+}
+
+/** The archive's route in the contract's terms, for chainage conversion. */
+export function routeRefOf(route: ArchiveRoute | null | undefined): RouteRef | null {
+  if (!route) return null;
+  return {
+    highway: route.highway_code,
+    direction: route.direction,
+    start_chainage_m: route.chainage_origin_m,
+    length_m: route.length_m,
+  };
+}
+
 export interface SessionSummary {
-  session_id: string;
+  id: string;
   robot_id: string;
-  status: "running" | "completed" | "aborted";
+  route: ArchiveRoute | null;
   started_at: string;
   ended_at: string | null;
+  status: "running" | "completed" | "aborted" | string;
   standard_profile: string;
-  route: RouteRef | null;
-  measurement_count: number;
-  defect_count: number;
-  posts_counted: number;
+  parameters: Record<string, unknown>;
+  measurements: number;
+  warnings: number;
+  fails: number;
+  defects: number;
+  unacknowledged_defects: number;
+  rejected_records: number;
+  posts_inspected: number;
+  chainage_min_m: number | null;
+  chainage_max_m: number | null;
 }
 
 export interface MeasurementRow {
-  measurement: string;
+  id: number;
+  robot_id: string;
+  session_id: string;
+  seq: number;
+  t: string;
+  kind: string;
   value: number;
   unit: string;
   chainage_m: number;
   post_number: number | null;
   sensor: string;
   quality: number;
-  verdict?: Verdict | null;
-  t?: string;
-  [key: string]: unknown;
+  verdict: Verdict | null;
+  rule_id: string | null;
 }
 
 export interface PostRow {
   post_number: number;
   chainage_m: number;
-  plate_thickness_mm: number | null;
-  coating_thickness_um: number | null;
-  centre_height_mm: number | null;
-  post_tilt_deg: number | null;
+  plate_thickness_mm_min: number | null;
+  coating_thickness_um_min: number | null;
+  centre_height_mm_min: number | null;
+  centre_height_mm_max: number | null;
+  post_tilt_deg_max_abs: number | null;
+  detected: boolean;
+  measurements: number;
+  defects: number;
   verdict: Verdict | null;
 }
 
 export interface DefectRow {
-  id: number | string;
+  id: number;
   session_id: string;
+  robot_id: string;
+  seq: number;
   kind: string;
+  severity: "warning" | "fail" | string;
+  measurement_kind: string;
+  value: number;
+  threshold: number;
+  rule_id: string;
+  chainage_m: number;
+  post_number: number | null;
+  t: string;
+  acknowledged_by: string | null;
+  acknowledged_at: string | null;
+}
+
+export interface EventRow {
+  t: string;
+  seq: number;
+  event: string;
   severity: string;
-  post_number?: number | null;
-  chainage_m?: number | null;
-  value?: number | null;
-  unit?: string | null;
-  message?: string;
-  acknowledged?: boolean;
-  acknowledged_by?: string | null;
-  [key: string]: unknown;
+  message: string;
+  data: Record<string, unknown>;
 }

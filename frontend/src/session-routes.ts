@@ -1,7 +1,7 @@
 // The route (highway, direction, start chainage) of each session, fetched once, so
 // odometry can be shown as the road's stake chainage K12+345.6.
 import { api } from "./api";
-import type { SessionSummary } from "./backend-types";
+import { routeRefOf, type SessionSummary } from "./backend-types";
 import type { RouteRef } from "./contract.gen";
 
 const routes = new Map<string, RouteRef | null>();
@@ -15,7 +15,7 @@ export function routeOf(sessionId: string | null, onLoaded: () => void): RouteRe
     pending.add(sessionId);
     api
       .get<SessionSummary>(`/api/sessions/${encodeURIComponent(sessionId)}`)
-      .then((s) => routes.set(sessionId, s.route ?? null))
+      .then((s) => routes.set(sessionId, routeRefOf(s.route)))
       .catch(() => routes.set(sessionId, null))
       .finally(() => {
         pending.delete(sessionId);

@@ -1,7 +1,14 @@
 // The engineer's archive: sessions, then one session's measurements (filtered,
 // paged, CSV), per-post table, defects (acknowledge) and events.
 import { api, ApiError, query } from "../api";
-import type { DefectRow, MeasurementRow, PostRow, SessionSummary } from "../backend-types";
+import {
+  routeRefOf,
+  type DefectRow,
+  type EventRow,
+  type MeasurementRow,
+  type PostRow,
+  type SessionSummary,
+} from "../backend-types";
 import { MeasurementKindValues } from "../contract.gen";
 import { h } from "../dom";
 import { formatChainage, formatNumber, humanise, odometryOf, parseChainage, routeChainage } from "../format";
@@ -24,6 +31,11 @@ function table(headers: string[], rows: HTMLElement[], empty: string): HTMLEleme
 
 function failure(err: unknown): HTMLElement {
   return h("p", { class: "error" }, err instanceof ApiError ? err.message : String(err));
+}
+
+function heightRange(lo: number | null, hi: number | null): string {
+  if (lo == null || hi == null) return formatNumber(lo ?? hi, 0);
+  return Math.round(lo) === Math.round(hi) ? lo.toFixed(0) : `${lo.toFixed(0)}–${hi.toFixed(0)}`;
 }
 
 function verdictCell(v: string | null | undefined): HTMLElement {
@@ -72,30 +84,31 @@ export class ArchiveView {
       const res = await api.get<{ data: SessionSummary[] }>(
         `/api/sessions${query({ robot_id: this.robotFilter.value.trim(), limit: 50 })}`,
       );
-      this.summaries = new Map(res.data.map((s) => [s.session_id, s]));
+      this.summaries = new Map(res.data.map((s) => [s.id, s]));
       const rows = res.data.map((s) =>
         h(
           "tr",
           {
-            class: s.session_id === this.selected ? "selected clickable" : "clickable",
-            "data-session": s.session_id,
-            onclick: () => void this.openSession(s.session_id),
+            class: s.id === this.selected ? "selected clickable" : "clickable",
+            "data-session": s.id,
+            onclick: () => void this.openSession(s.id),
           },
-          h("td", {}, s.session_id),
+          h("td", {}, s.id),
           h("td", {}, s.robot_id),
           h("td", { class: `status-${s.status}` }, s.status),
           h("td", {}, new Date(s.started_at).toLocaleString()),
           h("td", {}, s.ended_at ? new Date(s.ended_at).toLocaleTimeString() : "—"),
-          h("td", {}, s.route ? `${s.route.highway} ${s.route.direction} ${formatChainage(s.route.start_chainage_m)}` : "—"),
-          h("td", {}, s.standard_profile),
-          h("td", { class: "num" }, s.posts_counted),
-          h("td", { class: "num" }, s.measurement_count),
-          h("td", { class: "num" }, s.defect_count),
+          h("td", {}, s.route ? `${s.route.highway_code} ${s.route.direction} ${formatChainage(s.route.chainage_origin_m)} +${s.route.length_m} m` : "—"),
+          h("td", { title: s.standard_profile }, s.standard_profile),
+          h("td", { class: "num" }, s.posts_inspected),
+          h("td", { class: "num" }, s.measurements),
+          h("td", { class: s.fails ? "num verdict-fail" : s.warnings ? "num verdict-warning" : "num" }, `${s.warnings} / ${s.fails}`),
+          h("td", { class: s.unacknowledged_defects ? "num verdict-fail" : "num" }, `${s.defects} (${s.unacknowledged_defects} open)`),
         ),
       );
       this.sessionsBox.replaceChildren(
         table(
-          ["Session", "Robot", "Status", "Started", "Ended", "Route", "Std", "Posts", "Meas.", "Defects"],
+          ["Session", "Robot", "Status", "Started", "Ended", "Route", "Standard", "Posts", "Meas.", "Warn / fail", "Defects"],
           rows,
           "No sessions archived yet.",
         ),
@@ -107,7 +120,7 @@ export class ArchiveView {
 
   async openSession(sessionId: string): Promise<void> {
     this.selected = sessionId;
-    this.route = this.summaries.get(sessionId)?.route ?? null;
+    this.route = routeRefOf(this.summaries.get(sessionId)?.route);
     for (const tr of this.sessionsBox.querySelectorAll<HTMLElement>("tr[data-session]")) {
       tr.classList.toggle("selected", tr.dataset.session === sessionId);
     }
@@ -142,7 +155,8 @@ export class ArchiveView {
     const chMax = h("input", { name: "chainage_max", placeholder: "to K12+400", size: 9 });
     const postMin = h("input", { name: "post_min", type: "number", min: 0, placeholder: "post ≥", style: "width:6em" });
     const postMax = h("input", { name: "post_max", type: "number", min: 0, placeholder: "post ≤", style: "width:6em" });
-    const csv = h("a", { class: "button", id: "csv-link", download: `${sessionId}.csv` }, "Download CSV");
+    const base = `/api/sessions/${encodeURIComponent(sessionId)}`;
+    const csv = h("a", { class: "button", id: "csv-link", href: `${base}/measurements.csv`, download: `${sessionId}.csv` }, "Download CSV (whole session)");
     const body = h("tbody", {});
     const more = h("button", { type: "button", hidden: true }, "Load more");
     const message = h("p", { class: "error", hidden: true });
@@ -173,8 +187,6 @@ export class ArchiveView {
         message.hidden = false;
         return;
       }
-      const base = `/api/sessions/${encodeURIComponent(sessionId)}`;
-      csv.setAttribute("href", `${base}/measurements.csv${query(f)}`);
       try {
         const res = await api.get<{ data: MeasurementRow[]; next: string | null }>(
           `${base}/measurements${query({ ...f, limit: 100, after: append ? next : null })}`,
@@ -185,7 +197,7 @@ export class ArchiveView {
           h("tr", { class: `verdict-${m.verdict ?? "none"}` },
             h("td", {}, m.post_number ?? "—"),
             h("td", {}, this.stake(m.chainage_m)),
-            h("td", {}, humanise(m.measurement)),
+            h("td", {}, humanise(m.kind)),
             h("td", { class: "num" }, formatNumber(m.value, 2, m.unit === "um" ? "µm" : m.unit)),
             h("td", {}, m.sensor),
             h("td", { class: "num" }, formatNumber(m.quality, 2)),
@@ -221,15 +233,15 @@ export class ArchiveView {
       const res = await api.get<{ data: PostRow[] }>(`/api/sessions/${encodeURIComponent(sessionId)}/posts`);
       box.replaceChildren(
         table(
-          ["Post", "Chainage", "Plate mm", "Coating µm", "Centre height mm", "Tilt °", "Verdict"],
+          ["Post", "Chainage", "Plate min mm", "Coating min µm", "Centre height mm", "Tilt max °", "Verdict"],
           res.data.map((p) =>
             h("tr", { class: `verdict-${p.verdict ?? "none"}` },
               h("td", {}, p.post_number),
               h("td", {}, this.stake(p.chainage_m)),
-              h("td", { class: "num" }, formatNumber(p.plate_thickness_mm, 2)),
-              h("td", { class: "num" }, formatNumber(p.coating_thickness_um, 0)),
-              h("td", { class: "num" }, formatNumber(p.centre_height_mm, 0)),
-              h("td", { class: "num" }, formatNumber(p.post_tilt_deg, 1)),
+              h("td", { class: "num" }, formatNumber(p.plate_thickness_mm_min, 2)),
+              h("td", { class: "num" }, formatNumber(p.coating_thickness_um_min, 0)),
+              h("td", { class: "num" }, heightRange(p.centre_height_mm_min, p.centre_height_mm_max)),
+              h("td", { class: "num" }, formatNumber(p.post_tilt_deg_max_abs, 1)),
               verdictCell(p.verdict),
             ),
           ),
@@ -248,7 +260,7 @@ export class ArchiveView {
       const rows = res.data.map((d) => {
         const ackCell = h("td", {});
         const paint = (row: DefectRow) => {
-          if (row.acknowledged) {
+          if (row.acknowledged_by) {
             ackCell.replaceChildren(`✓ ${row.acknowledged_by ?? ""}`);
           } else {
             ackCell.replaceChildren(
@@ -276,10 +288,10 @@ export class ArchiveView {
         paint(d);
         return h("tr", { class: `severity-${d.severity}` },
           h("td", {}, d.post_number ?? "—"),
-          h("td", {}, d.chainage_m == null ? "—" : this.stake(d.chainage_m)),
+          h("td", {}, this.stake(d.chainage_m)),
           h("td", {}, humanise(d.kind)),
           h("td", {}, d.severity),
-          h("td", {}, d.message ?? (d.value != null ? formatNumber(d.value, 2, d.unit ?? "") : "")),
+          h("td", { title: d.rule_id }, `${humanise(d.measurement_kind)} ${+d.value.toFixed(3)} (limit ${+d.threshold.toFixed(3)})`),
           ackCell,
         );
       });
@@ -294,7 +306,7 @@ export class ArchiveView {
 
   private async loadEvents(sessionId: string, box: HTMLElement): Promise<void> {
     try {
-      const res = await api.get<{ data: Array<Record<string, unknown>> }>(
+      const res = await api.get<{ data: EventRow[] }>(
         `/api/sessions/${encodeURIComponent(sessionId)}/events`,
       );
       box.replaceChildren(
@@ -302,10 +314,10 @@ export class ArchiveView {
           ["Time", "Severity", "Event", "Message"],
           res.data.map((e) =>
             h("tr", { class: `sev-${e.severity ?? "info"}` },
-              h("td", {}, e.t ? new Date(String(e.t)).toLocaleTimeString([], { hour12: false }) : "—"),
-              h("td", {}, String(e.severity ?? "info")),
-              h("td", {}, humanise(String(e.event ?? e.kind ?? ""))),
-              h("td", {}, String(e.message ?? "")),
+              h("td", { title: e.t }, new Date(e.t).toLocaleTimeString([], { hour12: false })),
+              h("td", {}, e.severity),
+              h("td", {}, humanise(e.event)),
+              h("td", {}, e.message),
             ),
           ),
           "No events.",

@@ -28,7 +28,9 @@ export async function sendCommand(robotId: string, body: CommandBody, box: HTMLE
         rememberRoute(reply.session_id, body.route ?? null);
       }
     } else {
-      showAck(box, "refused", `${label}: refused — ${ack.reason ?? "no reason given"}`);
+      // The robot may already prefix its reason with "<type> refused: "; say it once.
+      const reason = (ack.reason ?? "no reason given").replace(new RegExp(`^${ack.type} refused: `), "");
+      showAck(box, "refused", `${label}: refused — ${reason}`);
     }
   } catch (err) {
     const message = err instanceof ApiError ? err.message : String(err);

@@ -67,7 +67,9 @@ function update(card: HTMLElement, robot: RobotStatus, rerender: () => void): vo
   card.classList.toggle("offline", !robot.connected);
   const dot = card.querySelector<HTMLElement>('[data-field="link"]')!;
   dot.classList.toggle("up", robot.connected);
-  dot.title = robot.connected ? `connected (boot ${robot.boot_id ?? "?"})` : "robot link down";
+  dot.title = robot.connected
+    ? `connected (boot ${robot.boot_id ?? "?"})`
+    : `robot link down${robot.last_error ? `: ${robot.last_error}` : ""}`;
   const mode = card.querySelector<HTMLElement>('[data-field="mode"]')!;
   mode.dataset.mode = t?.mode ?? "unknown";
   set(card, "mode", robot.connected ? humanise(t?.mode) : "link down");

@@ -1,0 +1,108 @@
+"""The dashboard in Debian's Chromium against the real backend and a simulated robot.
+
+The tests share one robot, so they run in the order a shift does: watch the
+idle robot, start a session, hit E-STOP, get a refusal, reset, read the archive.
+"""
+
+from __future__ import annotations
+
+import re
+
+import httpx
+import pytest
+from playwright.sync_api import expect
+
+pytestmark = pytest.mark.browser
+
+CARD = "article.robot-card[data-robot='sim-1']"
+
+
+def field(page, name: str):
+    return page.locator(f"{CARD} [data-field='{name}']")
+
+
+def latest_ack(page):
+    return page.locator("#command-acks .ack").first
+
+
+def test_dashboard_shows_the_robot_connected_with_live_telemetry(page):
+    expect(page.locator("#link-state")).to_have_text("live")
+    expect(page.locator(f"{CARD} .link-dot.up")).to_be_visible()
+    expect(field(page, "mode")).to_have_text("idle")
+    expect(field(page, "battery")).to_have_text(re.compile(r"^\d+ %$"))
+    expect(field(page, "seen")).to_have_text(re.compile(r"^[0-2] s ago$"))
+    # The token came from the URL fragment and is no longer in the address bar.
+    assert "token" not in page.url
+    expect(page.locator("#login-status")).to_have_text("operator signed in")
+
+
+def test_start_session_is_accepted_and_the_robot_moves(page, backend):
+    page.fill("input[name=start_chainage]", "K12+000")
+    page.click("button[data-command=start_session]")
+    expect(latest_ack(page)).to_have_attribute("data-ack", "accepted")
+    expect(latest_ack(page)).to_contain_text("session ")
+    expect(field(page, "mode")).not_to_have_text("idle")
+    chainage = field(page, "chainage")
+    expect(chainage).to_have_text(re.compile(r"^G30 K12\+0\d\d\.\d$"))
+    first = chainage.text_content()
+    expect(chainage).not_to_have_text(first, timeout=10_000)
+    session_id = httpx.get(f"{backend.url}/api/robots").json()[0]["session_id"]
+    expect(field(page, "session")).to_have_text(session_id)
+
+
+def test_estop_reaches_the_robot_and_is_latched(page, robot):
+    page.click("#estop")
+    expect(latest_ack(page)).to_have_attribute("data-ack", "accepted")
+    expect(latest_ack(page)).to_contain_text("sim-1 estop: accepted")
+    expect(page.locator(f"{CARD} .latch")).to_be_visible()
+    expect(field(page, "mode")).to_have_text("estop")
+    expect(page.locator("#events li[data-event='estop']").first).to_be_visible()
+
+
+def test_a_refused_command_shows_the_robots_reason(page):
+    expect(page.locator(f"{CARD} .latch")).to_be_visible()
+    page.click("button[data-command=resume]")
+    expect(latest_ack(page)).to_have_attribute("data-ack", "refused")
+    expect(latest_ack(page)).to_have_text(
+        "sim-1 resume: refused — e-stop is latched; reset_estop first"
+    )
+
+
+def test_reset_estop_releases_the_latch_once_at_standstill(page):
+    expect(field(page, "speed")).to_have_text(re.compile(r"^-?0\.00 / "), timeout=15_000)
+    page.click("button[data-command=reset_estop]")
+    expect(latest_ack(page)).to_have_attribute("data-ack", "accepted")
+    expect(page.locator(f"{CARD} .latch")).to_be_hidden()
+
+
+def test_without_the_operator_token_a_command_says_why_it_was_not_sent(page):
+    page.click("#logout")
+    expect(page.locator("#login-status")).to_contain_text("read-only")
+    page.click("button[data-command=pause]")
+    expect(latest_ack(page)).to_have_attribute("data-ack", "error")
+    expect(latest_ack(page)).to_contain_text("401")
+
+
+def test_archive_tab_lists_the_session_and_its_measurements(page, backend):
+    session_id = httpx.get(f"{backend.url}/api/robots").json()[0]["session_id"]
+    page.click("[data-tab=archive]")
+    row = page.locator(f"#archive-sessions tr[data-session='{session_id}']")
+    expect(row).to_be_visible()
+    row.click()
+    expect(page.locator("#archive-measurements table")).to_be_visible()
+    csv = page.locator("#csv-link")
+    expect(csv).to_have_attribute(
+        "href", re.compile(rf"/api/sessions/{session_id}/measurements\.csv")
+    )
+    response = httpx.get(backend.url + csv.get_attribute("href").lstrip("."))
+    assert response.status_code == 200
+    assert response.headers["content-type"].startswith("text/csv")
+    expect(page.locator("#archive-posts table")).to_be_visible()
+    expect(page.locator("#archive-defects table")).to_be_visible()
+
+
+def test_viser_view_is_embedded_from_the_backends_url(page, backend):
+    url = httpx.get(f"{backend.url}/api/viser").json()["url"]
+    frame = page.locator("#viser-frame")
+    expect(frame).to_have_attribute("src", re.compile(re.escape(url.rstrip("/"))))
+    assert httpx.get(url, timeout=5).status_code == 200
