@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import httpx
+import pytest
 from sqlalchemy import create_engine, text
 
 from tests.utils.backend_process import BackendProcess
 from tests.utils.console import ROUTE, command, robot_status, wait_for
+from tests.utils.postgres import fresh_schema_url
 from tests.utils.robot_process import RobotProcess
 
 
@@ -33,10 +35,21 @@ def robot_last_seq(robot: RobotProcess) -> int:
     return httpx.get(f"{robot.url}/v1/info", headers=robot.headers, timeout=5).json()["last_seq"]
 
 
-def test_archive_holds_every_robot_seq_once_after_backend_kill9(tmp_path):
+@pytest.fixture(params=["sqlite", pytest.param("postgresql", marks=pytest.mark.postgres)])
+def database_url(request, tmp_path):
+    if request.param == "sqlite":
+        yield f"sqlite:///{tmp_path / 'archive.sqlite'}"
+    else:
+        with fresh_schema_url("backend_crash") as url:
+            yield url
+
+
+def test_archive_holds_every_robot_seq_once_after_backend_kill9(tmp_path, database_url):
     with RobotProcess(tmp_path / "robot", robot_id="R1", speed=10.0) as robot:
         robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
-        backend = BackendProcess(tmp_path / "backend", robots=robots).start()
+        backend = BackendProcess(
+            tmp_path / "backend", robots=robots, database_url=database_url
+        ).start()
         try:
             wait_for(lambda: robot_status(backend)["connected"], what="robot link")
             reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
