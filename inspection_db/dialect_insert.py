@@ -92,7 +92,8 @@ def _copy_then_insert(
 def _sqlite_time(value: datetime) -> str:
     if value.tzinfo is not UTC:
         value = value.astimezone(UTC)
-    return value.replace(tzinfo=None).isoformat(sep=" ", timespec="microseconds")
+    # "YYYY-MM-DD HH:MM:SS.ffffff+00:00" without its offset: SQLAlchemy's SQLite format.
+    return value.isoformat(sep=" ", timespec="microseconds")[:26]
 
 
 def driver_time(conn: Connection) -> Callable[[datetime], Any]:

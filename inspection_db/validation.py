@@ -86,10 +86,6 @@ def _is_number(value: Any) -> bool:
     return kind is float or kind is int or (isinstance(value, int | float) and kind is not bool)
 
 
-def _is_finite(value: Any) -> bool:
-    return _is_number(value) and math.isfinite(value)
-
-
 def measurement_problem(m: IngestMeasurement, ctx: SessionContext | None) -> Problem | None:
     """Why this record must not be stored as a measurement, or None if it may."""
     if ctx is None:
@@ -103,15 +99,17 @@ def measurement_problem(m: IngestMeasurement, ctx: SessionContext | None) -> Pro
         return "kind", f"unknown kind {m.kind!r}; expected one of {', '.join(MEASUREMENT_UNITS)}"
     if m.unit != unit:
         return "unit", f"unit of {m.kind} must be {unit!r}, got {m.unit!r}"
-    if not _is_finite(m.value):
+    value = m.value
+    if not (type(value) is float or _is_number(value)) or not math.isfinite(value):
         return "value", f"value must be a finite number, got {m.value!r}"
-    if m.kind in _NON_NEGATIVE and m.value < 0:
+    if value < 0 and m.kind in _NON_NEGATIVE:
         return "value", f"{m.kind} must be >= 0 {unit}, got {m.value!r}"
-    if m.kind == "post_detected" and m.value != 1:
+    if value != 1 and m.kind == "post_detected":
         return "value", f"post_detected must have value 1, got {m.value!r}"
-    if not _is_finite(m.chainage_m):
+    chainage = m.chainage_m
+    if not (type(chainage) is float or _is_number(chainage)) or not math.isfinite(chainage):
         return "chainage_m", f"chainage_m must be a finite number, got {m.chainage_m!r}"
-    if not 0.0 <= m.chainage_m <= ctx.route_length_m:
+    if not 0.0 <= chainage <= ctx.route_length_m:
         return "chainage_m", (
             f"chainage_m {m.chainage_m!r} is off the route (0..{ctx.route_length_m!r} m)"
         )

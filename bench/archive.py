@@ -1,0 +1,227 @@
+"""The archive: batched ingest on SQLite and PostgreSQL, page and per-post query times.
+
+Builds a 1,000,000-measurement SQLite archive (40 sessions of 5,000 posts × 5 readings) with
+the batched ingest path, then times a page of 100 measurements filtered by session and a
+chainage window, and the per-post table of one 5,000-post session. The same-run baseline is
+the naive way a robot link could store records: one ORM ``add`` and ``commit`` per record.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import statistics
+import tempfile
+import time
+import uuid
+from collections.abc import Iterator
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+
+from sqlalchemy import create_engine, text
+from sqlalchemy.engine import make_url
+from sqlalchemy.orm import Session
+
+from inspection_db import (
+    IngestMeasurement,
+    create_session,
+    ensure_route,
+    find_measurements,
+    get_session,
+    ingest,
+    make_engine,
+    per_post_table,
+    upgrade,
+)
+from inspection_db.models import Measurement
+
+NAME = "archive"
+SUMMARY = "Archive ingest rate (SQLite, PostgreSQL), page p95 on 1M rows, per-post table"
+NOTES = """\
+`sqlite_ingest_rows_per_s` is measured while building the whole 1,000,000-row archive in
+batches of 5,000 with SQLite at `synchronous=FULL` (an fsync per batch commit); generating
+the records is not timed. `row_by_row_orm_rows_per_s` stores records one ORM `add` + `commit`
+at a time on the same settings (2,000 records), and `batched_vs_row_by_row` is the ratio.
+`query_p95_ms`: 300 pages of 100 measurements of a random session in a random 200 m chainage
+window, on the 1M archive. `per_post_table_ms`: median of 5 runs for a 5,000-post session
+(25,000 measurements). PostgreSQL figures use a fresh schema on the server named by
+`GUARDRAIL_BENCH_POSTGRES_URL` (default: the test server), 100,000 rows in 4 sessions.
+"""
+
+PG_URL = os.environ.get(
+    "GUARDRAIL_BENCH_POSTGRES_URL", "postgresql+psycopg://postgres@127.0.0.1:5432/test"
+)
+T0 = datetime(2026, 5, 1, 8, 0, tzinfo=UTC)
+POSTS = 5000
+SPACING_M = 4.0
+KINDS = (
+    ("post_detected", "count", 1.0),
+    ("plate_thickness", "mm", 4.1),
+    ("coating_thickness", "um", 90.0),
+    ("centre_height", "mm", 601.0),
+    ("post_tilt", "deg", 0.2),
+)
+PER_SESSION = POSTS * len(KINDS)
+BATCH = 5000
+
+
+def _session_batches(session_id: str, first_seq: int, rng: random.Random) -> Iterator[list]:
+    """The 25,000 readings of one session, as ingest batches; about 3 % are defects."""
+    batch: list[IngestMeasurement] = []
+    seq = first_seq
+    for post in range(1, POSTS + 1):
+        for k, (kind, unit, value) in enumerate(KINDS):
+            if kind != "post_detected" and rng.random() < 0.03:
+                value *= 0.85
+            batch.append(
+                IngestMeasurement(
+                    robot_id="robot-1",
+                    boot_id="boot-bench",
+                    seq=seq,
+                    session_id=session_id,
+                    t=T0 + timedelta(seconds=seq * 0.05),
+                    kind=kind,
+                    value=value,
+                    unit=unit,
+                    chainage_m=post * SPACING_M - 2.0 + 0.3 * k,
+                    post_number=post,
+                    sensor="bench",
+                    quality=1.0,
+                )
+            )
+            seq += 1
+            if len(batch) == BATCH:
+                yield batch
+                batch = []
+    if batch:
+        yield batch
+
+
+def _build(engine, sessions: int) -> tuple[list[str], float]:
+    """Ingest ``sessions`` sessions; returns their ids and the ingest rate (rows/s)."""
+    route = ensure_route(
+        engine,
+        highway_code="G4",
+        direction="up",
+        chainage_origin_m=0.0,
+        length_m=POSTS * SPACING_M + 10.0,
+    )
+    rng = random.Random(6)
+    ids, seconds, rows = [], 0.0, 0
+    for s in range(sessions):
+        sid = f"bench-{s:03d}"
+        create_session(engine, robot_id="robot-1", route_id=route.id, session_id=sid)
+        ids.append(sid)
+        for batch in _session_batches(sid, 1 + s * PER_SESSION, rng):
+            start = time.perf_counter()
+            ingest(engine, batch)
+            seconds += time.perf_counter() - start
+            rows += len(batch)
+    return ids, rows / seconds
+
+
+def _row_by_row_rate(engine, session_id: str, n: int = 2000) -> float:
+    """The baseline: one ORM object and one commit per record, as a naive link would."""
+    start = time.perf_counter()
+    with Session(engine) as db:
+        for i in range(n):
+            db.add(
+                Measurement(
+                    robot_id="robot-1",
+                    boot_id="boot-orm",
+                    seq=i + 1,
+                    session_id=session_id,
+                    t=T0 + timedelta(seconds=i),
+                    kind="plate_thickness",
+                    value=4.1,
+                    unit="mm",
+                    chainage_m=float(i % 20000),
+                    post_number=i // 5,
+                    sensor="orm",
+                    quality=1.0,
+                    verdict="ok",
+                    rule_id=None,
+                )
+            )
+            db.commit()
+    return n / (time.perf_counter() - start)
+
+
+def _ms(fn) -> float:
+    start = time.perf_counter()
+    fn()
+    return (time.perf_counter() - start) * 1e3
+
+
+def _page_p95_ms(engine, session_ids: list[str], n: int = 300) -> float:
+    rng = random.Random(7)
+    times = []
+    for _ in range(n):
+        sid = rng.choice(session_ids)
+        lo = rng.uniform(0.0, POSTS * SPACING_M - 200.0)
+        times.append(
+            _ms(
+                lambda sid=sid, lo=lo: find_measurements(
+                    engine, sid, chainage_min_m=lo, chainage_max_m=lo + 200.0, limit=100
+                )
+            )
+        )
+    return statistics.quantiles(times, n=20)[-1]
+
+
+def _per_post_ms(engine, session_id: str) -> float:
+    assert len(per_post_table(engine, session_id)) == POSTS
+    return statistics.median(_ms(lambda: per_post_table(engine, session_id)) for _ in range(5))
+
+
+def _sqlite_figures(directory: Path) -> dict:
+    engine = make_engine(f"sqlite:///{directory / 'bench-archive.sqlite'}")
+    try:
+        upgrade(engine)
+        ids, rate = _build(engine, sessions=1_000_000 // PER_SESSION)
+        route_id = get_session(engine, ids[0]).route.id
+        create_session(engine, robot_id="robot-1", route_id=route_id, session_id="bench-orm")
+        baseline = _row_by_row_rate(engine, "bench-orm")
+        return {
+            "sqlite_ingest_rows_per_s": round(rate),
+            "row_by_row_orm_rows_per_s": round(baseline),
+            "batched_vs_row_by_row": round(rate / baseline, 1),
+            "archive_measurements": len(ids) * PER_SESSION,
+            "query_p95_ms": round(_page_p95_ms(engine, ids), 2),
+            "per_post_table_ms": round(_per_post_ms(engine, ids[0]), 1),
+        }
+    finally:
+        engine.dispose()
+
+
+def _postgres_figures() -> dict:
+    schema = f"bench_archive_{uuid.uuid4().hex[:10]}"
+    admin = create_engine(PG_URL, isolation_level="AUTOCOMMIT")
+    try:
+        with admin.connect() as conn:
+            conn.execute(text(f'CREATE SCHEMA "{schema}"'))
+    except Exception as exc:  # the figures say why rather than the run failing
+        admin.dispose()
+        return {"postgres_ingest_rows_per_s": f"unavailable: {type(exc).__name__}"}
+    url = make_url(PG_URL).update_query_dict({"options": f"-csearch_path={schema}"})
+    engine = make_engine(url.render_as_string(hide_password=False))
+    try:
+        upgrade(engine)
+        ids, rate = _build(engine, sessions=4)
+        return {
+            "postgres_ingest_rows_per_s": round(rate),
+            "postgres_query_p95_ms": round(_page_p95_ms(engine, ids, n=100), 2),
+            "postgres_per_post_table_ms": round(_per_post_ms(engine, ids[0]), 1),
+        }
+    finally:
+        engine.dispose()
+        with admin.connect() as conn:
+            conn.execute(text(f'DROP SCHEMA "{schema}" CASCADE'))
+        admin.dispose()
+
+
+def run() -> dict:
+    with tempfile.TemporaryDirectory(prefix="bench-archive-") as directory:
+        figures = _sqlite_figures(Path(directory))
+    figures.update(_postgres_figures())
+    return figures
