@@ -46,6 +46,8 @@ at a time on the same settings (2,000 records), and `batched_vs_row_by_row` is t
 window, on the 1M archive. `per_post_table_ms`: median of 5 runs for a 5,000-post session
 (25,000 measurements). PostgreSQL figures use a fresh schema on the server named by
 `GUARDRAIL_BENCH_POSTGRES_URL` (default: the test server), 100,000 rows in 4 sessions.
+The load averages before and after say how busy the shared machine was: figures taken at a
+load above the core count are slower than the archive is.
 """
 
 PG_URL = os.environ.get(
@@ -221,7 +223,11 @@ def _postgres_figures() -> dict:
 
 
 def run() -> dict:
+    load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="bench-archive-") as directory:
         figures = _sqlite_figures(Path(directory))
     figures.update(_postgres_figures())
+    # The machine is shared: the load says how much of it these figures had.
+    figures["load_average_1m_before"] = round(load_before, 2)
+    figures["load_average_1m_after"] = round(os.getloadavg()[0], 2)
     return figures
