@@ -294,7 +294,7 @@ def _route(data: Mapping[str, Any], defects: DefectConfig) -> RouteConfig:
     step_lo = _number(lo_hi[0], table, "joint_step_mm[0]", _JOINT_STEP_MM)
     step_hi = _number(lo_hi[1], table, "joint_step_mm[1]", (step_lo, _JOINT_STEP_MM[1]))
     start = numbers.get("start_chainage_m", 0.0)
-    end = start + numbers.get("length_m", RouteConfig.length_m)
+    end = start + numbers.get("length_m", RouteConfig().length_m)
     reinforced = []
     for n, pair in enumerate(route.get("reinforced", [])):
         if not isinstance(pair, list) or len(pair) != 2:

@@ -92,6 +92,9 @@ class RobotDynamics:
         self.impacts = 0
         self.wheel_travel_m = 0.0
         """Surface travel of the hubs (includes slip and spin), for odometry."""
+        self.fine_steps = 0
+        """Sub-steps taken at ``fine_step_s`` (near steps); the rest were coarse."""
+        self.substeps = 0
         self._integral_n = 0.0
         self._oc_timer_s = 0.0
         self._wind_mps = 0.0
@@ -173,24 +176,32 @@ class RobotDynamics:
         self._wind_mps = self._headwind(self.t_s, self.route.heading_at(self.chainage_m))
         end = self.t_s + dt_s
         while self.t_s < end - 1e-12:
-            h = min(self._substep(), end - self.t_s)
+            h = self._substep()
+            if h < self.p.coarse_step_s:
+                self.fine_steps += 1
+            h = min(h, end - self.t_s)
+            self.substeps += 1
             self._advance(speed_cmd, torque_enabled, brake, h)
             self.t_s += h
         self.t_s = round(end, 9)
 
     def _substep(self) -> float:
-        p = self.p
-        reach = abs(self.speed_mps) * p.coarse_step_s + 0.003
-        if self.speed_mps == 0.0:
+        """Fine on a step's arc; elsewhere coarse, shortened to land just short of an edge."""
+        p, v = self.p, self.speed_mps
+        if v == 0.0:
             return p.coarse_step_s
+        reach = abs(v) * p.coarse_step_s + 0.003
+        h = p.coarse_step_s
         for axle in self.axle_positions():
             slope, _x0, gap = self._ramp(axle)
-            if slope > 0.0 or gap < reach:
+            if slope > 0.0:
                 return p.fine_step_s
-            i = self._near_joint(axle)
-            if self.speed_mps < 0.0 and i > 0 and axle - self._joints[i - 1] < reach:
-                return p.fine_step_s
-        return p.coarse_step_s
+            if v < 0.0:
+                i = self._near_joint(axle)
+                gap = axle - self._joints[i - 1] if i > 0 else math.inf
+            if gap < reach:
+                h = min(h, max(p.fine_step_s, (gap - 0.0005) / abs(v)))
+        return h
 
     def _advance(self, cmd: float, enabled: bool, brake: bool, dt: float) -> None:
         p, v = self.p, self.speed_mps

@@ -23,6 +23,22 @@ __all__ = ["Curve", "Grade", "Route", "RouteConfig"]
 _GRID_M = 1.0
 
 
+def _lerp(xs: list[float], ys: list[float], x: float) -> float:
+    """Linear interpolation in sorted ``xs``, clamped at the ends (scalar, no numpy).
+
+    np.interp costs tens of microseconds per scalar call on a 20 km grid; the plant
+    asks several times per control tick.
+    """
+    i = bisect.bisect_right(xs, x)
+    if i <= 0:
+        return ys[0]
+    if i >= len(xs):
+        return ys[-1]
+    x0, x1 = xs[i - 1], xs[i]
+    w = (x - x0) / (x1 - x0) if x1 > x0 else 0.0
+    return ys[i - 1] + w * (ys[i] - ys[i - 1])
+
+
 @dataclass(frozen=True, slots=True)
 class Curve:
     """A circular arc of the median guardrail, from ``start_m`` (chainage) on."""
@@ -89,11 +105,10 @@ class Route:
             config.guardrail, self.start_chainage_m, config.length_m, rng
         )
         self.joint_positions_m = np.array([j.position_m for j in self.joints])
+        self._joint_list = self.joint_positions_m.tolist()
         self._post_positions = [p.position_m for p in self.posts]
         self._panel_starts = [p.start_m for p in self.panels]
-        self._tilt_rad = np.array(
-            [0.0 if p.missing else math.radians(p.tilt_deg) for p in self.posts]
-        )
+        self._tilt_rad = [0.0 if p.missing else math.radians(p.tilt_deg) for p in self.posts]
 
     # -- profiles ---------------------------------------------------------------
     def curvature_at(self, chainage_m: float) -> float:
@@ -124,18 +139,19 @@ class Route:
         sigma = np.concatenate(
             ([0.0], np.cumsum((1.0 + self.lateral_distance_m * kappa) * _GRID_M))
         )
-        self._s, self._x, self._y, self._z, self._psi, self._sigma = s, x, y, z, psi, sigma
+        self._s, self._x, self._y, self._z = s.tolist(), x.tolist(), y.tolist(), z.tolist()
+        self._psi, self._sigma = psi.tolist(), sigma.tolist()
 
     def heading_at(self, chainage_m: float) -> float:
         """Heading of the rail (rad, from the start direction, + left)."""
-        return float(np.interp(chainage_m, self._s, self._psi))
+        return _lerp(self._s, self._psi, chainage_m)
 
     def rail_point(self, chainage_m: float) -> tuple[float, float, float]:
         """Map position (x east along the start heading, y left, z up) of the rail."""
         return (
-            float(np.interp(chainage_m, self._s, self._x)),
-            float(np.interp(chainage_m, self._s, self._y)),
-            float(np.interp(chainage_m, self._s, self._z)),
+            _lerp(self._s, self._x, chainage_m),
+            _lerp(self._s, self._y, chainage_m),
+            _lerp(self._s, self._z, chainage_m),
         )
 
     def lane_point(self, chainage_m: float) -> tuple[float, float, float]:
@@ -147,11 +163,11 @@ class Route:
 
     def lane_path_m(self, chainage_m: float) -> float:
         """Distance along the emergency lane from the start to abeam ``chainage_m``."""
-        return float(np.interp(chainage_m, self._s, self._sigma))
+        return _lerp(self._s, self._sigma, chainage_m)
 
     def chainage_abeam(self, lane_path_m: float) -> float:
         """Median-rail chainage abeam a point ``lane_path_m`` along the emergency lane."""
-        return float(np.interp(lane_path_m, self._sigma, self._s))
+        return _lerp(self._sigma, self._s, lane_path_m)
 
     # -- guardrail --------------------------------------------------------------
     def panel_at(self, chainage_m: float) -> Panel:
@@ -173,7 +189,7 @@ class Route:
 
     def next_joint_index(self, chainage_m: float) -> int:
         """Index of the first joint at or beyond ``chainage_m`` (len(joints) if none)."""
-        return int(np.searchsorted(self.joint_positions_m, chainage_m, side="left"))
+        return bisect.bisect_left(self._joint_list, chainage_m)
 
     def joint(self, index: int) -> Joint | None:
         """Joint by index, or None past the end."""
@@ -181,4 +197,4 @@ class Route:
 
     def beam_roll_at(self, chainage_m: float) -> float:
         """Roll of the beam (rad) from the tilt of the posts either side, interpolated."""
-        return float(np.interp(chainage_m, self._post_positions, self._tilt_rad))
+        return _lerp(self._post_positions, self._tilt_rad, chainage_m)

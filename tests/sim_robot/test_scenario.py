@@ -137,3 +137,11 @@ def test_invalid_toml_is_a_scenario_error(tmp_path):
     path.write_text("name = \n")
     with pytest.raises(ScenarioError, match=r"broken\.toml: not valid TOML"):
         load_scenario(path)
+
+
+def test_a_minimal_file_gets_the_documented_defaults(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text("seed = 3\n")
+    s = load_scenario(path)
+    assert (s.name, s.seed, s.world.route.length_m) == ("tiny", 3, 1000.0)
+    assert s.world.route.guardrail.joint_step_mm == (0.0, 5.0)
