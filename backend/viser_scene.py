@@ -9,8 +9,9 @@ odometry chainage), so the operator's camera never has to chase it.
 The guardrail is drawn, not measured: W-beam panels and posts every
 ``post_spacing_m`` along a straight line, in tiles of ``TILE_LENGTH_M`` laid on
 demand around the robot (three tiles per robot at most, so a long session
-does not grow the scene). Readings with a verdict are pinned where they were
-measured as small coloured spheres above the beam (the last ``MAX_MARKS``).
+does not grow the scene). Readings judged ``warning`` or ``fail`` are pinned
+where they were measured as coloured spheres above the beam (the last
+``MAX_MARKS``); ``ok`` is the norm and would only bury them.
 
 Axes: x along the route (increasing odometry), y to the left, z up, metres.
 """
@@ -114,10 +115,9 @@ class SceneView:
             return
         server = viser.ViserServer(host=self._host, port=self._port, verbose=False)
         server.scene.set_up_direction("+z")
-        # A small floating panel: the view lives in an iframe of the dashboard.
-        server.gui.configure_theme(
-            control_layout="floating", control_width="small", show_share_button=False
-        )
+        # The view lives in an iframe of the dashboard: keep Viser's panel out of the way.
+        server.gui.configure_theme(control_width="small", show_share_button=False)
+        server.gui.main_panel.minimize()
         server.initial_camera.position = (-9.0, 6.5, 4.5)
         server.initial_camera.look_at = (7.0, -3.0, 0.6)
         self._server = server
@@ -202,21 +202,20 @@ class SceneView:
                 nodes.label_text = text
 
     def mark_reading(self, robot_id: str, chainage_m: float, verdict: str | None) -> None:
-        """Pin one judged reading on the beam where it was measured (ok/warning/fail)."""
-        if verdict is None:
-            return
-        if verdict not in VERDICT_COLOURS:
+        """Pin a warning or fail on the beam where it was measured; ok and None are not pinned."""
+        if verdict is not None and verdict not in VERDICT_COLOURS:
             raise ValueError(f"verdict must be one of {sorted(VERDICT_COLOURS)}, got {verdict!r}")
+        if verdict in (None, "ok"):
+            return
         if not math.isfinite(chainage_m):
             raise ValueError(f"chainage_m must be finite, got {chainage_m}")
         with self._lock:
             nodes = self._robots.get(robot_id) or self._add_robot(robot_id, 4.0)
             nodes.mark_count += 1
             name = f"{_root(robot_id)}/rail/marks/m{nodes.mark_count}"
-            radius = 0.12 if verdict == "ok" else 0.22
             mark = self._scene.add_icosphere(
                 name,
-                radius=radius,
+                radius=0.22,
                 color=VERDICT_COLOURS[verdict],
                 position=(chainage_m, 0.0, BEAM_CENTRE_HEIGHT_M + 0.55),
             )

@@ -78,11 +78,20 @@ def test_guardrail_tiles_follow_the_robot_and_stay_bounded(scene):
     assert scene.describe("tiles")["tiles"] == [4, 5, 6]
 
 
+def test_only_warnings_and_fails_are_pinned(scene):
+    scene.update("pins", telemetry())
+    scene.mark_reading("pins", 4.0, "ok")
+    scene.mark_reading("pins", 5.0, None)
+    assert scene.describe("pins")["marks"] == 0
+    scene.mark_reading("pins", 6.0, "warning")
+    scene.mark_reading("pins", 7.0, "fail")
+    assert scene.describe("pins")["marks"] == 2
+
+
 def test_reading_marks_are_kept_to_the_newest_few(scene):
     scene.update("marks", telemetry())
     for i in range(MAX_MARKS + 5):
-        scene.mark_reading("marks", 4.0 * i, "fail" if i % 2 else "ok")
-    scene.mark_reading("marks", 1.0, None)
+        scene.mark_reading("marks", 4.0 * i, "fail" if i % 2 else "warning")
     assert scene.describe("marks")["marks"] == MAX_MARKS
 
 

@@ -7,6 +7,7 @@ idle robot, start a session, hit E-STOP, get a refusal, reset, read the archive.
 from __future__ import annotations
 
 import re
+import time
 
 import httpx
 import pytest
@@ -68,11 +69,14 @@ def test_a_refused_command_shows_the_robots_reason(page):
     )
 
 
-def test_reset_estop_releases_the_latch_once_at_standstill(page):
+def test_reset_estop_releases_the_latch_and_resume_tracks_again(page):
     expect(field(page, "speed")).to_have_text(re.compile(r"^-?0\.00 / "), timeout=15_000)
     page.click("button[data-command=reset_estop]")
     expect(latest_ack(page)).to_have_attribute("data-ack", "accepted")
     expect(page.locator(f"{CARD} .latch")).to_be_hidden()
+    page.click("button[data-command=resume]")
+    expect(latest_ack(page)).to_contain_text("sim-1 resume: accepted")
+    expect(field(page, "mode")).not_to_have_text(re.compile("estop|paused"))
 
 
 def test_without_the_operator_token_a_command_says_why_it_was_not_sent(page):
@@ -86,6 +90,7 @@ def test_without_the_operator_token_a_command_says_why_it_was_not_sent(page):
 def test_archive_tab_lists_the_session_and_its_measurements(page, backend):
     session_id = httpx.get(f"{backend.url}/api/robots").json()[0]["session_id"]
     page.click("[data-tab=archive]")
+    expect(page.locator("[data-pane=live]")).to_be_hidden()
     row = page.locator(f"#archive-sessions tr[data-session='{session_id}']")
     expect(row).to_be_visible()
     row.click()
@@ -106,3 +111,31 @@ def test_viser_view_is_embedded_from_the_backends_url(page, backend):
     frame = page.locator("#viser-frame")
     expect(frame).to_have_attribute("src", re.compile(re.escape(url.rstrip("/"))))
     assert httpx.get(url, timeout=5).status_code == 200
+
+
+def wait_for_open_defect(backend, session_id: str, timeout_s: float = 30.0) -> dict:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        query = {"session_id": session_id, "acknowledged": "false"}
+        found = httpx.get(f"{backend.url}/api/defects", params=query).json()["data"]
+        if found:
+            return found[0]
+        time.sleep(0.5)
+    raise AssertionError(f"the demo scenario raised no defect in {timeout_s} s")
+
+
+def test_engineer_acknowledges_a_defect_by_name(page, backend):
+    session_id = httpx.get(f"{backend.url}/api/robots").json()[0]["session_id"]
+    defect = wait_for_open_defect(backend, session_id)
+    page.click("[data-tab=archive]")
+    page.locator(f"#archive-sessions tr[data-session='{session_id}']").click()
+    button = page.locator(f"#archive-defects button[data-defect='{defect['id']}']")
+    button.click()
+    expect(page.locator("#archive-defects")).to_contain_text("enter your name first")
+    page.fill("#archive-defects input[name=by]", "Engineer Li")
+    button.click()
+    expect(page.locator("#archive-defects")).to_contain_text("✓ Engineer Li")
+    acked = httpx.get(f"{backend.url}/api/defects", params={"session_id": session_id}).json()
+    assert any(
+        d["id"] == defect["id"] and d["acknowledged_by"] == "Engineer Li" for d in acked["data"]
+    )

@@ -29,6 +29,10 @@ function table(headers: string[], rows: HTMLElement[], empty: string): HTMLEleme
   );
 }
 
+function scroll(el: HTMLElement): HTMLElement {
+  return h("div", { class: "scroll" }, el);
+}
+
 function failure(err: unknown): HTMLElement {
   return h("p", { class: "error" }, err instanceof ApiError ? err.message : String(err));
 }
@@ -220,9 +224,10 @@ export class ArchiveView {
     box.replaceChildren(
       form,
       message,
-      h("table", { class: "grid" },
-        h("thead", {}, h("tr", {}, ...["Post", "Chainage", "Measurement", "Value", "Sensor", "Quality", "Verdict"].map((t) => h("th", {}, t)))),
-        body),
+      h("div", { class: "scroll" },
+        h("table", { class: "grid" },
+          h("thead", {}, h("tr", {}, ...["Post", "Chainage", "Measurement", "Value", "Sensor", "Quality", "Verdict"].map((t) => h("th", {}, t)))),
+          body)),
       more,
     );
     void load(false);
@@ -232,7 +237,7 @@ export class ArchiveView {
     try {
       const res = await api.get<{ data: PostRow[] }>(`/api/sessions/${encodeURIComponent(sessionId)}/posts`);
       box.replaceChildren(
-        table(
+        scroll(table(
           ["Post", "Chainage", "Plate min mm", "Coating min µm", "Centre height mm", "Tilt max °", "Verdict"],
           res.data.map((p) =>
             h("tr", { class: `verdict-${p.verdict ?? "none"}` },
@@ -246,7 +251,7 @@ export class ArchiveView {
             ),
           ),
           "No post inspected.",
-        ),
+        )),
       );
     } catch (err) {
       box.replaceChildren(failure(err));
@@ -297,7 +302,7 @@ export class ArchiveView {
       });
       box.replaceChildren(
         h("p", {}, h("label", {}, "Acknowledge as ", by)),
-        table(["Post", "Chainage", "Defect", "Severity", "Detail", "Acknowledged"], rows, "No defect found."),
+        scroll(table(["Post", "Chainage", "Defect", "Severity", "Detail", "Acknowledged"], rows, "No defect found.")),
       );
     } catch (err) {
       box.replaceChildren(failure(err));
@@ -310,7 +315,7 @@ export class ArchiveView {
         `/api/sessions/${encodeURIComponent(sessionId)}/events`,
       );
       box.replaceChildren(
-        table(
+        scroll(table(
           ["Time", "Severity", "Event", "Message"],
           res.data.map((e) =>
             h("tr", { class: `sev-${e.severity ?? "info"}` },
@@ -321,7 +326,7 @@ export class ArchiveView {
             ),
           ),
           "No events.",
-        ),
+        )),
       );
     } catch (err) {
       box.replaceChildren(failure(err));
