@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
-from sqlalchemy import Engine, case, func, or_, select
+from sqlalchemy import Engine, func, or_, select
 
 from inspection_db.errors import InvalidInput
 from inspection_db.models import Defect, Measurement, TelemetrySample
@@ -167,10 +167,9 @@ def per_post_table(engine: Engine, session_id: str) -> list[PostRow]:
     """One row per post number of a session, in post order (one grouped query)."""
     m = Measurement
 
-    def of_kind(kind: str, expr: Any = None) -> Any:
-        return case((m.kind == kind, m.value if expr is None else expr))
+    def of_kind(kind: str) -> Any:
+        return m.kind == kind
 
-    rank = case((m.verdict == "fail", 2), (m.verdict == "warning", 1), else_=0)
     defects = (
         select(Defect.post_number, func.count().label("n"))
         .where(Defect.session_id == session_id, Defect.post_number.is_not(None))
@@ -181,14 +180,15 @@ def per_post_table(engine: Engine, session_id: str) -> list[PostRow]:
         select(
             m.post_number,
             func.min(m.chainage_m),
-            func.min(of_kind("plate_thickness")),
-            func.min(of_kind("coating_thickness")),
-            func.min(of_kind("centre_height")),
-            func.max(of_kind("centre_height")),
-            func.max(of_kind("post_tilt", func.abs(m.value))),
-            func.max(case((m.kind == "post_detected", 1), else_=0)),
+            func.min(m.value).filter(of_kind("plate_thickness")),
+            func.min(m.value).filter(of_kind("coating_thickness")),
+            func.min(m.value).filter(of_kind("centre_height")),
+            func.max(m.value).filter(of_kind("centre_height")),
+            func.max(func.abs(m.value)).filter(of_kind("post_tilt")),
+            func.count().filter(of_kind("post_detected")),
             func.count(),
-            func.max(rank),
+            func.count().filter(m.verdict == "warning"),
+            func.count().filter(m.verdict == "fail"),
         )
         .where(m.session_id == session_id, m.post_number.is_not(None))
         .group_by(m.post_number)
@@ -212,8 +212,8 @@ def per_post_table(engine: Engine, session_id: str) -> list[PostRow]:
             post_tilt_deg_max_abs=r[6],
             detected=bool(r[7]),
             measurements=r[8],
-            defects=r[10],
-            verdict=VERDICTS[r[9]],
+            defects=r[11],
+            verdict="fail" if r[10] else "warning" if r[9] else "ok",
         )
         for r in rows
     ]

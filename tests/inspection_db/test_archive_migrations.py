@@ -49,24 +49,30 @@ def test_upgrading_an_archive_at_head_changes_nothing(empty_engine):
     assert _differences(empty_engine, Base.metadata) == []
 
 
-def test_the_alembic_command_line_upgrades_an_empty_archive(archive_url, empty_engine):
-    completed = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "alembic",
-            "-c",
-            "inspection_db/alembic.ini",
-            "-x",
-            f"url={archive_url}",
-            "upgrade",
-            "head",
-        ],
-        cwd=ROOT,
+def _alembic(args: list[str], cwd: Path, url: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "alembic", *args],
+        cwd=cwd,
         capture_output=True,
         text=True,
         timeout=60,
-        env={**os.environ, "GUARDRAIL_ARCHIVE_URL": "sqlite:////nonexistent/not-this-one.sqlite"},
+        env={**os.environ, "GUARDRAIL_ARCHIVE_URL": url},
+    )
+
+
+def test_alembic_upgrade_head_builds_an_empty_archive(archive_url, empty_engine):
+    completed = _alembic(["upgrade", "head"], ROOT / "inspection_db", archive_url)
+    assert completed.returncode == 0, completed.stderr
+    assert "measurements" in inspect(empty_engine).get_table_names()
+    assert _differences(empty_engine, Base.metadata) == []
+
+
+def test_the_command_line_url_argument_wins_over_the_environment(archive_url, empty_engine):
+    elsewhere = "sqlite:////nonexistent/not-this-one.sqlite"
+    completed = _alembic(
+        ["-c", "inspection_db/alembic.ini", "-x", f"url={archive_url}", "upgrade", "head"],
+        ROOT,
+        elsewhere,
     )
     assert completed.returncode == 0, completed.stderr
     assert "measurements" in inspect(empty_engine).get_table_names()
