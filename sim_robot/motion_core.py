@@ -54,7 +54,15 @@ class CoreStatus:
     """The motor drivers' overcurrent protection tripped this tick."""
     battery_soc: float
     posts_counted: int
+    standstill: bool
+    """The robot stands still (the drives' own judgement, not a noisy wheel speed)."""
     leader_chainage_m: float | None = None
+    fault_cause: str | None = None
+    """The motion stack's own fault (crossing failed, solver failed, ...), if any."""
+    holds: tuple[str, ...] = ()
+    """Safety holds the motion stack imposed by itself (e.g. its own ``uwb_lost``)."""
+    mode_cause: str | None = None
+    """Why the motion stack last changed its mode."""
 
 
 @dataclass(slots=True)

@@ -45,10 +45,7 @@ from sim_robot.safety import (
 )
 from sim_robot.stream_hub import StreamHub
 
-__all__ = ["STANDSTILL_MPS", "RobotRuntime", "RuntimeLoop"]
-
-STANDSTILL_MPS = 1e-3
-"""Below this measured speed the robot counts as standing still."""
+__all__ = ["RobotRuntime", "RuntimeLoop"]
 
 T = TypeVar("T")
 
@@ -117,7 +114,7 @@ class RobotRuntime:
             return "stopping"
         if self.session_id is not None and self.paused:
             return "paused"
-        return None
+        return self._status.holds[0] if self._status.holds else None
 
     @property
     def gate(self) -> Gate:
@@ -166,7 +163,8 @@ class RobotRuntime:
         self.heartbeat.beat(self.clock.link_s())
         self._cause = command.type
         reason = getattr(self, f"_on_{command.type}")(command)
-        self._note_mode()
+        if self.gate is not Gate.RUN:  # else the core's mode shows after the next tick
+            self._note_mode()
         self._flush()
         ack = Ack(
             command_id=command.command_id,
@@ -250,7 +248,7 @@ class RobotRuntime:
     def _on_reset_estop(self, command) -> str | None:
         if not self.estop_latched and self.fault is None:
             return "nothing is latched"
-        if abs(self._status.speed_mps) > STANDSTILL_MPS:
+        if not self._status.standstill:
             return (
                 f"the robot is still moving ({self._status.speed_mps:.3f} m/s); wait for standstill"
             )
@@ -301,17 +299,8 @@ class RobotRuntime:
         t = self.clock.utc_now()
         self._pending.extend((t, e) for e in out.events)
         self._pending.extend((t, r) for r in out.records)
-        if s.overcurrent and self.fault is None:
-            self.fault = MOTOR_OVERCURRENT
-            self._cause = MOTOR_OVERCURRENT
-            if self.session_id is not None:
-                self.paused = True
-            self._event(
-                EventKind.FAULT,
-                "motor overcurrent: torque cut",
-                severity="fault",
-                data={"cause": MOTOR_OVERCURRENT, "motor_current_a": s.motor_current_a},
-            )
+        if self.fault is None and (s.overcurrent or s.fault_cause is not None):
+            self._latch_fault(MOTOR_OVERCURRENT if s.overcurrent else s.fault_cause)
         uwb_lost = self.uwb.observe(s.t_s, s.range_m is not None)
         if self.session_id is not None and not self.stopping:
             if self.heartbeat.expired(self.clock.link_s()):
@@ -320,10 +309,24 @@ class RobotRuntime:
                 self._hold(UWB_LOST, "UWB range lost: braking to hold until it is back")
         if not uwb_lost:
             self._release(UWB_LOST)
-        if self.stopping and abs(s.speed_mps) <= STANDSTILL_MPS:
+        if self.stopping and s.standstill:
             self._end_session()
+        if self.mode == s.mode:
+            self._cause = s.mode_cause or self._cause
         self._note_mode()
         self._flush()
+
+    def _latch_fault(self, cause: str) -> None:
+        """Cut torque and hold it cut until ``reset_estop`` at standstill."""
+        self.fault = self._cause = cause
+        if self.session_id is not None:
+            self.paused = True
+        self._event(
+            EventKind.FAULT,
+            f"{cause.replace('_', ' ')}: torque cut",
+            severity="fault",
+            data={"cause": cause, "motor_current_a": self._status.motor_current_a},
+        )
 
     def _end_session(self) -> None:
         for cause in list(self.holds):

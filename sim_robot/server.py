@@ -59,6 +59,7 @@ FIRMWARE = "sim_robot 0.1.0"
 CLOSE_REPLACED = 1000
 CLOSE_LAGGING = 1013
 ACK_TIMEOUT_S = 5.0
+_DRAIN_S = 2.0
 
 log = logging.getLogger("sim_robot.server")
 
@@ -290,12 +291,16 @@ async def _serve_stream(node: RobotNode, ws: WebSocket) -> None:
         if not since.isdigit():
             await _close(ws, CLOSE_BAD_MESSAGE, f"since: expected an integer >= 0, got {since!r}")
             return
-        await asyncio.to_thread(node.outbox.ack, params.get("boot_id") or node.boot_id, int(since))
+        node.outbox.ack(params.get("boot_id") or node.boot_id, int(since))
     subscriber, backlog = node.hub.subscribe(asyncio.get_running_loop())
     sender = asyncio.create_task(_send(ws, subscriber, [b.body for b in backlog]))
     receiver = asyncio.create_task(_receive(node, ws))
     try:
         done, _ = await asyncio.wait({sender, receiver}, return_when=asyncio.FIRST_COMPLETED)
+        if receiver not in done:
+            # The sender ended (closed, or the peer went away): acks the console sent
+            # before closing may still be buffered, so read them before giving up.
+            done |= (await asyncio.wait({receiver}, timeout=_DRAIN_S))[0]
         for task in done:
             exc = None if task.cancelled() else task.exception()
             if exc is not None and not isinstance(
@@ -340,4 +345,4 @@ async def _receive(node: RobotNode, ws: WebSocket) -> None:
         except ValidationError as exc:
             await _close(ws, CLOSE_BAD_MESSAGE, f"not a StreamAck: {_describe(exc)}")
             return
-        await asyncio.to_thread(node.outbox.ack, ack.boot_id, ack.seq)
+        node.outbox.ack(ack.boot_id, ack.seq)  # done before the next frame is read

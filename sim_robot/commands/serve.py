@@ -19,11 +19,12 @@ from pathlib import Path
 import uvicorn
 from pydantic import ValidationError
 
+from sim_robot.closed_loop_core import ClosedLoopCore
 from sim_robot.json_logging import configure_json_logging
+from sim_robot.motion_core import CoreRefusal
 from sim_robot.outbox import OutboxError
 from sim_robot.server import STREAM_FRAME_MAX_BYTES, RobotNode, create_app
 from sim_robot.settings import RobotSettings
-from sim_robot.thin_core import ThinMotionCore
 
 NAME = "serve"
 HELP = "run one simulated robot behind the robot API v1 (HTTP commands + WebSocket stream)"
@@ -93,7 +94,12 @@ def main(args: argparse.Namespace) -> int:
         return 2
     configure_json_logging(settings.log_level)
     try:
-        node = RobotNode.assemble(settings, ThinMotionCore())
+        core = ClosedLoopCore(settings.scenario)
+    except CoreRefusal as exc:
+        log.error("cannot load the scenario", extra={"error": str(exc)})
+        return 2
+    try:
+        node = RobotNode.assemble(settings, core)
     except OutboxError as exc:
         log.error("cannot open the outbox", extra={"error": str(exc)})
         return 2

@@ -5,6 +5,9 @@ import httpx
 from tests.utils.robot_client import RobotClient
 from tests.utils.robot_process import RobotProcess
 
+STILL_MPS = 0.02
+"""Measured (noisy) wheel speed that counts as standing still."""
+
 
 def hold_events(envelopes, cause):
     return [
@@ -25,36 +28,43 @@ def inject(robot, fault, duration_s):
     assert response.status_code == 200, response.text
 
 
+def start_moving(client, stream):
+    """Start a session and beat until the robot moves (it waits for the leader to lead)."""
+    client.command("start_session", session_id="s-1")
+    while stream.telemetry_where(lambda p: True).payload.speed_mps < 0.1:
+        client.command("heartbeat")
+
+
 def test_silent_console_makes_the_robot_brake_and_hold_until_resume(tmp_path):
-    with RobotProcess(tmp_path, speed=5.0, heartbeat_timeout_s=0.5) as robot:
+    with RobotProcess(tmp_path, speed=20.0, heartbeat_timeout_s=1.0) as robot:
         client = RobotClient(robot.url, robot.token)
         with client.stream() as stream:
-            client.command("start_session", session_id="s-hb")
+            start_moving(client, stream)
             held = stream.telemetry_where(
-                lambda p: p.hold_cause == "heartbeat_lost" and p.speed_mps == 0
+                lambda p: p.hold_cause == "heartbeat_lost" and abs(p.speed_mps) < STILL_MPS
             )
             assert held.payload.mode == "safety_hold"
             assert client.command("resume").status == "accepted"
-            stream.telemetry_where(
-                lambda p: p.mode == "tracking" and p.speed_mps > 0.1, timeout_s=5
-            )
+            stream.telemetry_where(lambda p: p.mode == "tracking")
             events = stream.collect(lambda es: len(hold_events(es, "heartbeat_lost")) >= 2)
-        assert hold_events(events, "heartbeat_lost") == [True, False]
+        assert hold_events(events, "heartbeat_lost")[:2] == [True, False]
         client.close()
 
 
 def test_uwb_loss_holds_the_robot_until_the_range_is_back(tmp_path):
-    with RobotProcess(tmp_path, speed=10.0, uwb_lost_timeout_s=1.0) as robot:
+    with RobotProcess(tmp_path, speed=20.0, uwb_lost_timeout_s=1.0) as robot:
         client = RobotClient(robot.url, robot.token)
         with client.stream() as stream:
-            client.command("start_session", session_id="s-uwb")
-            stream.telemetry_where(lambda p: p.speed_mps > 0.1)
-            inject(robot, "uwb_dropout", 6.0)
-            held = stream.telemetry_where(lambda p: p.hold_cause == "uwb_lost")
-            assert held.payload.range_m is None
-            assert client.command("resume").status == "refused"
-            back = stream.telemetry_where(lambda p: p.mode == "tracking" and p.range_m is not None)
-            assert back.payload.hold_cause is None
+            start_moving(client, stream)
+            inject(robot, "uwb_dropout", 10.0)
+            held = stream.telemetry_where(
+                lambda p: p.hold_cause == "uwb_lost" and abs(p.speed_mps) < STILL_MPS
+            )
+            assert (held.payload.mode, held.payload.range_m) == ("safety_hold", None)
+            refused = client.command("resume")
+            assert refused.status == "refused"
+            assert "UWB range to the leader is lost" in refused.reason
+            stream.telemetry_where(lambda p: p.range_m is not None)
             events = stream.collect(lambda es: len(hold_events(es, "uwb_lost")) >= 2)
         assert hold_events(events, "uwb_lost") == [True, False]
         client.close()
@@ -69,7 +79,7 @@ def test_motor_overcurrent_cuts_torque_with_a_fault_event(tmp_path):
             inject(robot, "overcurrent", 0.5)
             cut = stream.telemetry_where(lambda p: p.mode == "fault")
             assert cut.payload.hold_cause == "motor_overcurrent"
-            stream.telemetry_where(lambda p: p.mode == "fault" and p.motor_current_a == 0.0)
+            stream.telemetry_where(lambda p: p.mode == "fault" and abs(p.motor_current_a) < 0.5)
             faults = stream.collect(
                 lambda es: any(e.kind == "event" and e.payload.event == "fault" for e in es)
             )
@@ -77,7 +87,7 @@ def test_motor_overcurrent_cuts_torque_with_a_fault_event(tmp_path):
                 e.payload for e in faults if e.kind == "event" and e.payload.event == "fault"
             )
             assert (fault.severity, fault.data["cause"]) == ("fault", "motor_overcurrent")
-            stream.telemetry_where(lambda p: p.speed_mps == 0.0)
+            stream.telemetry_where(lambda p: abs(p.speed_mps) < STILL_MPS)
             assert client.command("reset_estop").status == "accepted"
             paused = stream.telemetry_where(lambda p: p.mode != "fault")
             assert paused.payload.mode == "paused"

@@ -5,6 +5,9 @@ import pytest
 from tests.utils.robot_client import RobotClient
 from tests.utils.robot_process import RobotProcess
 
+STILL_MPS = 0.02
+"""Measured (noisy) wheel speed that counts as standing still."""
+
 
 @pytest.fixture
 def robot(tmp_path):
@@ -20,14 +23,23 @@ def test_serve_reports_its_identity_and_boot(robot):
     assert info.simulated is True
 
 
-def test_session_streams_a_post_record_every_four_metres(robot):
+def post_records(envelopes):
+    return [
+        e.payload
+        for e in envelopes
+        if e.kind == "record" and e.payload.measurement == "post_detected"
+    ]
+
+
+def test_session_streams_inspection_records_numbered_without_gaps(robot):
     with RobotClient(robot.url, robot.token) as client, client.stream() as stream:
         ack = client.command("start_session", session_id="s-1")
         assert ack.status == "accepted"
-        got = stream.collect(lambda es: sum(e.kind == "record" for e in es) >= 3)
-    records = [e.payload for e in got if e.kind == "record"]
-    assert [r.post_number for r in records[:3]] == [1, 2, 3]
-    assert [r.chainage_m for r in records[:3]] == pytest.approx([4.0, 8.0, 12.0])
+        got = stream.collect(lambda es: len(post_records(es)) >= 2, timeout_s=20)
+    posts = post_records(got)
+    assert posts[1].post_number > posts[0].post_number >= 1
+    assert 0.0 <= posts[0].chainage_m < posts[1].chainage_m, "metres from the session start"
+    assert {e.payload.session_id for e in got if e.kind == "record"} == {"s-1"}
     assert [e.seq for e in got] == list(range(1, len(got) + 1))
 
 
@@ -36,7 +48,7 @@ def test_estop_over_the_wire_cuts_motion_and_latches(robot):
         client.command("start_session", session_id="s-2")
         stream.telemetry_where(lambda p: p.speed_mps > 0.1)
         assert client.command("estop").status == "accepted"
-        frame = stream.telemetry_where(lambda p: p.mode == "estop" and p.speed_mps == 0.0)
+        frame = stream.telemetry_where(lambda p: p.mode == "estop" and abs(p.speed_mps) < STILL_MPS)
         assert frame.payload.estop_latched is True
         refused = client.command("resume")
     assert refused.status == "refused"

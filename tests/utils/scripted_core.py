@@ -23,6 +23,7 @@ class ScriptedCore:
     brake_mps2: float = 1.0
     range_m: float | None = 29.15
     overcurrent: bool = False
+    fault_cause: str | None = None
     refuse_scenarios: frozenset[str] = frozenset({"no-such-scenario"})
     gates: list[Gate] = field(default_factory=list)
     records_next_tick: list[InspectionRecord] = field(default_factory=list)
@@ -77,6 +78,8 @@ class ScriptedCore:
             overcurrent=self.overcurrent,
             battery_soc=0.9,
             posts_counted=0,
+            standstill=self.speed_mps < 1e-3,
+            fault_cause=self.fault_cause,
         )
 
     def crossing_event(self) -> Event:

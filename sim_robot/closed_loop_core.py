@@ -1,0 +1,225 @@
+"""The real motion core: the closed loop (plant, sensors, motion stack) behind the runtime.
+
+:class:`ClosedLoopCore` adapts :class:`~sim_robot.closed_loop.ClosedLoop` to the
+runtime's :class:`~sim_robot.motion_core.MotionCore`. The runtime's gate is
+turned into the motion stack's own requests each tick (``estop``, ``pause``,
+``resume``, ``start``, the resets), so the stack's supervisor still decides
+*how* to stop — for instance a pause is deferred while an axle is on a joint —
+while the runtime decides *whether* the robot may move. Control events and
+inspection readings become contract events and records.
+
+Every session starts a fresh closed loop of its scenario: the simulated robot is
+set down at the scenario's start chainage. Chainages on the wire are metres from
+that start (``0..length``), as :class:`robot_api.RouteRef` has it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from robot_api import UNITS, Event, EventKind, InspectionRecord, MeasurementKind, Mode, MotionParams
+from sim_robot.closed_loop import ClosedLoop, Tick
+from sim_robot.control.config import ControlConfig, ControlConfigError
+from sim_robot.control.events import ControlEvent
+from sim_robot.motion_core import CoreRefusal, CoreStatus, CoreTick, Gate
+from sim_robot.plant import InspectionReading
+from sim_robot.scenario import Scenario, ScenarioError, load_scenario
+
+__all__ = ["FAULTS", "PARAM_KEYS", "ClosedLoopCore"]
+
+PARAM_KEYS: dict[str, str] = {
+    "speed_max_mps": "v_max_mps",
+    "target_distance_m": "target_control_distance_m",
+    "horizon_steps": "N",
+    "dt_s": "dt_s",
+    "weight_q": "Q",
+    "weight_r": "R",
+    "weight_t": "T",
+    "joint_speed_mps": "joint_speed_mps",
+    "end_speed_mps": "end_speed_mps",
+}
+"""Contract motion parameter → the motion stack's flat ``[control]`` key."""
+
+FAULTS = ("uwb_dropout", "overcurrent")
+RANGE_HOLD_S = 0.3
+"""A UWB range is reported for this long after it arrived: the ranger answers at 10 Hz,
+so a finer control tick sees no fresh reading on most ticks without anything being lost."""
+_STANDSTILL_MPS = 1e-3
+_MOVING = {Mode.TRACKING, Mode.OBSTACLE_CROSSING, Mode.BRAKING_FOR_INSPECTION}
+_SEVERITY = {"failed": "alarm", "crossed": "info"}
+
+
+def control_config(scenario: Scenario, params: MotionParams | None) -> ControlConfig:
+    """The scenario's ``[control]`` table with the contract's parameters laid over it."""
+    table: dict[str, Any] = dict(scenario.control)
+    if params is not None:
+        for name, key in PARAM_KEYS.items():
+            value = getattr(params, name)
+            if value is not None:
+                table[key] = value
+    try:
+        return ControlConfig.from_mapping(table)
+    except ControlConfigError as exc:
+        raise CoreRefusal(str(exc)) from exc
+
+
+class ClosedLoopCore:
+    """A simulated robot under the real motion stack, one control tick per :meth:`step`."""
+
+    def __init__(self, scenario: str, controller: str = "mpc") -> None:
+        try:
+            self._default = load_scenario(scenario)
+        except ScenarioError as exc:
+            raise CoreRefusal(f"scenario: {exc}") from exc
+        self._controller = controller
+        self._loop = ClosedLoop(self._default, controller, start=False)
+        self._session: str | None = None
+        self._last: Tick | None = None
+        self._mode_cause: str | None = None
+        self._range: tuple[float, float] | None = None
+        """(time, value) of the last valid UWB range."""
+
+    @property
+    def tick_s(self) -> float:
+        """The motion stack's own period now (Δt tracking, finer when crossing or stopping)."""
+        return self._loop.stack.period_s
+
+    @property
+    def _start_m(self) -> float:
+        return self._loop.robot.route.start_chainage_m
+
+    def begin(self, session_id: str, scenario: str | None, params: MotionParams | None) -> None:
+        try:
+            chosen = self._default if scenario is None else load_scenario(scenario)
+        except ScenarioError as exc:
+            raise CoreRefusal(f"scenario: {exc}") from exc
+        config = control_config(chosen, params)
+        self._loop = ClosedLoop(chosen, self._controller, control=config)
+        self._session, self._last, self._range = session_id, None, None
+
+    def end(self) -> None:
+        self._loop.request("stop")
+        self._session = None
+
+    def set_params(self, params: MotionParams) -> None:
+        motion = {n for n in PARAM_KEYS if getattr(params, n) is not None}
+        if not motion:
+            return
+        if self._session is not None:
+            raise CoreRefusal(
+                f"{', '.join(sorted(motion))}: motion parameters change only between "
+                "sessions; stop the session, or pass them with start_session"
+            )
+        control_config(self._loop.scenario, params)  # validates; applies at the next start
+
+    def inject_fault(self, fault: str, duration_s: float) -> None:
+        faults = self._loop.robot.faults
+        if fault == "uwb_dropout":
+            faults.uwb_dropout(duration_s)
+        elif fault == "overcurrent":
+            faults.motor_overcurrent()
+        else:
+            raise CoreRefusal(f"fault: expected one of {', '.join(FAULTS)}, got {fault!r}")
+
+    # -- the tick -------------------------------------------------------------------
+
+    def _follow(self, gate: Gate) -> None:
+        """Ask the stack for what the gate allows; it refuses what its mode does not."""
+        mode = Mode(self._loop.stack.mode.value)
+        if gate is Gate.CUT:
+            if mode is not Mode.ESTOP:
+                self._loop.request("estop")
+            return
+        if mode is Mode.ESTOP:
+            self._loop.request("reset_estop")
+        elif mode is Mode.FAULT:
+            self._loop.request("reset_fault")
+        mode = Mode(self._loop.stack.mode.value)
+        if gate is Gate.HOLD and mode in _MOVING:
+            self._loop.request("pause")
+        elif gate is Gate.RUN and self._session is not None:
+            if mode is Mode.IDLE:
+                self._loop.request("start")
+            elif mode is Mode.PAUSED:
+                self._loop.request("resume")
+
+    def step(self, gate: Gate) -> CoreTick:
+        self._follow(gate)
+        tick = self._last = self._loop.step()
+        if tick.measurements.uwb_range_m is not None:
+            self._range = (tick.measurements.t_s, tick.measurements.uwb_range_m)
+        out = CoreTick()
+        for event in tick.events:
+            if event.kind == "mode_changed":
+                self._mode_cause = str(event.fields.get("cause") or event.fields.get("trigger"))
+            elif (converted := self._event(event)) is not None:
+                out.events.append(converted)
+        if self._session is not None:
+            out.records = [self._record(r) for r in tick.readings]
+        return out
+
+    def _event(self, event: ControlEvent) -> Event | None:
+        data = {**event.fields, "t_s": event.t_s, "kind": event.kind}
+        match event.kind:
+            case "acceleration_jump" | "crossing_retry":
+                kind, severity, message = EventKind.CROSSING_ATTEMPT, "info", "crossing a joint"
+            case "crossing_attempt_failed":
+                kind, severity = EventKind.CROSSING_RESULT, "warning"
+                message = f"crossing attempt failed: {event.fields.get('reason')}"
+                data["success"] = False
+            case "crossing_completed":
+                outcome = str(event.fields.get("outcome"))
+                kind, severity = EventKind.CROSSING_RESULT, _SEVERITY.get(outcome, "info")
+                message, data["success"] = f"crossing {outcome}", outcome != "failed"
+            case "mpc_fallback":
+                kind, severity, message = EventKind.SOLVER_FALLBACK, "warning", "MPC fallback"
+            case "hold_raised" | "hold_released" | "coating_reading_done":
+                return None  # the runtime reports holds; the reading itself is a record
+            case _:
+                kind, severity, message = EventKind.ALARM, "warning", event.kind.replace("_", " ")
+        return Event(
+            session_id=self._session, event=kind, severity=severity, message=message, data=data
+        )
+
+    def _record(self, reading: InspectionReading) -> InspectionRecord:
+        kind = MeasurementKind(reading.kind)
+        return InspectionRecord(
+            session_id=self._session,
+            measurement=kind,
+            value=reading.value,
+            unit=UNITS[kind],
+            chainage_m=reading.chainage_m - self._start_m,
+            post_number=None if reading.post_index is None else reading.post_index + 1,
+            sensor=reading.sensor,
+            quality=min(1.0, max(0.0, reading.quality)),
+        )
+
+    def _fresh_range(self) -> float | None:
+        if self._range is None or self._loop.t_s - self._range[0] > RANGE_HOLD_S:
+            return None
+        return self._range[1]
+
+    def status(self) -> CoreStatus:
+        stack = self._loop.stack.status
+        truth = self._loop.robot.truth()
+        m = self._last.measurements if self._last is not None else None
+        return CoreStatus(
+            t_s=self._loop.t_s,
+            mode=Mode(stack.mode),
+            chainage_m=(m.odometry_m if m is not None else 0.0),
+            speed_mps=(m.wheel_speed_mps if m is not None else 0.0),
+            speed_cmd_mps=stack.speed_cmd_mps,
+            torque_enabled=stack.torque_enabled,
+            range_m=self._fresh_range(),
+            control_distance_m=stack.control_distance_est_m,
+            control_distance_target_m=stack.control_distance_target_m,
+            motor_current_a=(m.motor_current_a if m is not None else 0.0),
+            overcurrent=bool(m is not None and m.overcurrent),
+            battery_soc=min(1.0, max(0.0, truth.battery_soc)),
+            posts_counted=stack.posts_detected,
+            standstill=abs(truth.robot_speed_mps) < _STANDSTILL_MPS,
+            leader_chainage_m=truth.leader_chainage_m - self._start_m,
+            fault_cause=stack.fault_cause if stack.mode == Mode.FAULT else None,
+            holds=stack.holds,
+            mode_cause=self._mode_cause,
+        )
