@@ -90,8 +90,8 @@ def _table(params: RobotParams, figures: dict[str, float]) -> str:
         ("contact force N_G (roller)", "eq. 1–3", "N_G_N", "—"),
         ("contact force N_H (pulley)", "eq. 1–3", "N_H_N", "—"),
         ("curve load m v²/r0 (1 m/s, 400 m)", "eq. 12", "delta_F_curve_N", "minor"),
-        ("5 mm step: critical speed, lower", "eq. 13", "v_crit_low_mps", "—"),
-        ("5 mm step: critical speed, upper", "eq. 13", "v_crit_up_mps", "—"),
+        ("5 mm step: critical speed, full traction", "eq. 13", "v_crit_low_mps", "—"),
+        ("5 mm step: critical speed, no assist", "eq. 13", "v_crit_up_mps", "—"),
     ]
     lines = [
         f"Design check (paper section 2) for G = {params.weight_n:g} N, "
@@ -99,11 +99,11 @@ def _table(params: RobotParams, figures: dict[str, float]) -> str:
         f"l_G = {params.l_g_m * 1e3:g} mm, l_H = {params.l_h_m * 1e3:g} mm, "
         f"r = {params.wheel_radius_m * 1e3:g} mm",
         "",
-        f"{'quantity':38} {'eq.':10} {'model':>10}   paper",
+        f"{'quantity':42} {'eq.':10} {'model':>10}   paper",
     ]
     for label, eq, key, paper in rows:
         unit = "m/s" if key.endswith("_mps") else "N"
-        lines.append(f"{label:38} {eq:10} {figures[key]:>10.2f} {unit:3} {paper}")
+        lines.append(f"{label:42} {eq:10} {figures[key]:>10.2f} {unit:3} {paper}")
     verdict = "holds" if figures["margin_N"] > 0 else "FAILS"
     lines += ["", f"eq. 11 (F_Mr > f_H + f_G + f_L + f_w + f_s) {verdict}."]
     return "\n".join(lines)

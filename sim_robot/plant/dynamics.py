@@ -98,11 +98,11 @@ class RobotDynamics:
         self._integral_n = 0.0
         self._oc_timer_s = 0.0
         self._wind_mps = 0.0
-        self._joints = [j.position_m for j in route.joints]
-        self._x0 = [
-            math.sqrt(2 * params.wheel_radius_m * j.step_m - j.step_m**2) for j in route.joints
-        ]
-        self._steps = [j.step_m for j in route.joints]
+        steps = [j for j in route.joints if j.step_m > 0.0]
+        r = params.wheel_radius_m
+        self._joints = [j.position_m for j in steps]
+        self._x0 = [math.sqrt(2 * r * j.step_m - j.step_m**2) for j in steps]
+        self._steps = [j.step_m for j in steps]
         contact = params.contact()
         self._N_static = contact.total
         self._N_hub = contact.N_L / 2
