@@ -1,4 +1,5 @@
-"""A writer process for the crash test: ingests batches forever, printing each committed seq.
+"""A writer process for the crash test: ingests batches forever, saying when each starts
+and printing the seq it may ack once each is committed.
 
 Run as ``python archive_writer.py URL SESSION_ID BATCH``; the test kills it with SIGKILL.
 """
@@ -9,7 +10,7 @@ import sys
 from datetime import UTC, datetime, timedelta
 from itertools import count
 
-from inspection_db import IngestMeasurement, ingest, make_engine
+from inspection_db import IngestMeasurement, ingest, last_committed_seq, make_engine
 
 T0 = datetime(2026, 5, 1, 8, 0, tzinfo=UTC)
 
@@ -17,7 +18,7 @@ T0 = datetime(2026, 5, 1, 8, 0, tzinfo=UTC)
 def main() -> int:
     url, session_id, batch_size = sys.argv[1], sys.argv[2], int(sys.argv[3])
     engine = make_engine(url)
-    seqs = count(1)
+    seqs = count(last_committed_seq(engine, "robot-1", "boot-a") + 1)  # resume, as a link does
     while True:
         batch = []
         for _ in range(batch_size):
@@ -38,6 +39,7 @@ def main() -> int:
                     quality=1.0,
                 )
             )
+        print(f"ingesting {batch[0].seq}", flush=True)
         result = ingest(engine, batch)
         print(f"committed {result.highest_seq('robot-1', 'boot-a')}", flush=True)
 

@@ -18,7 +18,9 @@ WRITER = Path(__file__).with_name("archive_writer.py")
 BATCH = 500
 
 
-def _run_writer_and_kill(url: str, session_id: str, commits_before_kill: int) -> list[int]:
+def _run_writer_and_kill(
+    url: str, session_id: str, commits_before_kill: int, delay_s: float
+) -> list[int]:
     """Start the writer, read its committed seqs, SIGKILL it mid-batch; return what it reported."""
     writer = subprocess.Popen(
         [sys.executable, str(WRITER), url, session_id, str(BATCH)],
@@ -29,16 +31,20 @@ def _run_writer_and_kill(url: str, session_id: str, commits_before_kill: int) ->
     reported: list[int] = []
     try:
         deadline = time.monotonic() + 60
-        while len(reported) < commits_before_kill:
+        while True:
             line = writer.stdout.readline()
             assert line, f"writer ended early: {writer.stderr.read()}"
-            reported.append(int(line.split()[1]))
             assert time.monotonic() < deadline, "writer too slow"
-        # Each batch takes milliseconds to build and write; a short pause lands inside one.
-        time.sleep(0.003)
+            word, seq = line.split()
+            if word == "committed":
+                reported.append(int(seq))
+            elif len(reported) >= commits_before_kill:
+                break
+        # The writer has just entered ingest() with a batch of 500: kill it inside.
+        time.sleep(delay_s)
         os.kill(writer.pid, signal.SIGKILL)
         remaining, _ = writer.communicate(timeout=30)
-        reported += [int(line.split()[1]) for line in remaining.splitlines() if line]
+        reported += [int(ln.split()[1]) for ln in remaining.splitlines() if "committed" in ln]
     finally:
         if writer.poll() is None:
             writer.kill()
@@ -51,7 +57,10 @@ def test_a_killed_writer_leaves_a_whole_archive_with_every_reported_seq(
     archive_url, engine, session
 ):
     engine.dispose()
-    reported = _run_writer_and_kill(archive_url, session.id, commits_before_kill=6)
+    reported: list[int] = []
+    # Kill at different moments of a batch (checks, inserts, commit); each run resumes.
+    for delay_s in (0.001, 0.008, 0.03):
+        reported += _run_writer_and_kill(archive_url, session.id, 4, delay_s)
     reopened = make_engine(archive_url)
     try:
         with reopened.connect() as conn:
@@ -61,7 +70,8 @@ def test_a_killed_writer_leaves_a_whole_archive_with_every_reported_seq(
             defects = conn.scalar(select(func.count()).select_from(Defect))
     finally:
         reopened.dispose()
-    assert reported == [BATCH * (i + 1) for i in range(len(reported))]
+    assert len(reported) >= 12 and reported == sorted(reported)
+    assert {seq % BATCH for seq in reported} == {0}
     # Every reported seq is there, and batches are all-or-nothing: 1..k × BATCH, no holes.
     assert set(reported) <= set(seqs)
     assert seqs == list(range(1, len(seqs) + 1))
