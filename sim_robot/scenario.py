@@ -3,7 +3,7 @@
 A scenario names its seed, its default run length, the world (route, robot,
 leader, wind, sensors, defects, stepping) and a raw ``[control]`` table for the
 motion stack, which validates that table itself. Every number is checked against
-an allowed range; a bad file raises :class:`ScenarioError` naming the table, the
+its allowed range (:mod:`sim_robot.scenario_ranges`); a bad file raises :class:`ScenarioError` naming the table, the
 key and the range, and nothing is built from it.
 """
 
@@ -17,6 +17,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from sim_robot import scenario_ranges as ranges
 from sim_robot.plant import (
     DEFECT_KINDS,
     Curve,
@@ -32,12 +33,7 @@ from sim_robot.plant import (
     WorldConfig,
     read_speed_profile,
 )
-from sim_robot.plant.gauges import GaugeConfig
-from sim_robot.plant.imu import ImuConfig
 from sim_robot.plant.leader import PROFILES
-from sim_robot.plant.odometry import OdometryConfig
-from sim_robot.plant.post_detector import PostDetectorConfig
-from sim_robot.plant.uwb import UwbConfig
 
 __all__ = [
     "SCENARIO_DIR",
@@ -69,146 +65,6 @@ class Scenario:
     source: Path | None = None
 
 
-Range = tuple[float, float]
-
-_ROUTE: dict[str, Range] = {
-    "length_m": (10.0, 200_000.0),
-    "start_chainage_m": (0.0, 10_000_000.0),
-    "lateral_distance_m": (3.0, 60.0),
-    "antenna_height_difference_m": (-5.0, 5.0),
-}
-_GUARDRAIL: dict[str, Range] = {
-    "panel_length_m": (2.0, 8.0),
-    "plate_thickness_mm": (2.0, 6.0),
-    "coating_um": (0.0, 300.0),
-    "centre_height_mm": (400.0, 900.0),
-}
-_JOINT_STEP_MM: Range = (0.0, 20.0)
-_CURVE: dict[str, Range] = {
-    "start_m": (0.0, 10_200_000.0),
-    "length_m": (1.0, 200_000.0),
-    "radius_m": (50.0, 100_000.0),
-}
-_GRADE: dict[str, Range] = {
-    "start_m": (0.0, 10_200_000.0),
-    "length_m": (1.0, 200_000.0),
-    "grade_percent": (-5.0, 5.0),
-}
-_ROBOT: dict[str, Range] = {
-    "weight_n": (50.0, 1000.0),
-    "alpha_deg": (0.0, 45.0),
-    "l_m": (0.005, 0.5),
-    "l_g_m": (0.005, 0.5),
-    "l_h_m": (0.005, 0.5),
-    "wheelbase_m": (0.1, 2.0),
-    "wheel_radius_m": (0.02, 0.2),
-    "rated_torque_nm": (0.1, 50.0),
-    "peak_torque_nm": (0.1, 100.0),
-    "torque_constant_nm_per_a": (0.01, 5.0),
-    "phase_resistance_ohm": (0.0, 10.0),
-    "drive_efficiency": (0.3, 1.0),
-    "idle_power_w": (0.0, 500.0),
-    "rolling_mu": (0.0, 0.1),
-    "sliding_mu": (0.0, 0.25),
-    "stribeck_speed_mps": (0.001, 1.0),
-    "adhesion_mu": (0.05, 1.5),
-    "drag_coefficient": (0.0, 2.0),
-    "frontal_area_m2": (0.0, 2.0),
-    "air_density_kgpm3": (0.5, 1.5),
-    "foc_time_constant_s": (0.01, 2.0),
-    "foc_integral_time_s": (0.01, 10.0),
-    "overcurrent_limit_a": (1.0, 500.0),
-    "overcurrent_trip_s": (0.01, 60.0),
-    "stall_slip_ratio": (0.0, 1.0),
-    "brake_force_n": (0.0, 2000.0),
-    "battery_capacity_wh": (1.0, 10_000.0),
-    "imu_filter_tau_s": (0.001, 1.0),
-}
-_SIMULATION: dict[str, Range] = {
-    "coarse_step_s": (0.001, 0.1),
-    "fine_step_s": (0.0001, 0.01),
-    "robot_start_offset_m": (0.5, 1000.0),
-    "horizon_s": (1.0, 1_000_000.0),
-}
-_LEADER: dict[str, Range] = {
-    "cruise_speed_mps": (0.0, 5.0),
-    "move_s": (1.0, 3600.0),
-    "dwell_s": (0.0, 3600.0),
-    "accel_mps2": (0.05, 3.0),
-    "speed_noise_mps": (0.0, 0.5),
-    "noise_tau_s": (0.1, 100.0),
-    "start_offset_m": (-100.0, 100.0),
-    "start_delay_s": (0.0, 3600.0),
-}
-_WIND: dict[str, Range] = {
-    "mean_mps": (0.0, 40.0),
-    "from_deg": (-360.0, 360.0),
-    "gust_rate_per_min": (0.0, 30.0),
-    "gust_peak_mps": (0.0, 30.0),
-    "gust_duration_s": (0.5, 60.0),
-    "turbulence_mps": (0.0, 10.0),
-    "turbulence_tau_s": (0.1, 100.0),
-}
-_SENSORS: dict[str, tuple[type, dict[str, Range]]] = {
-    "uwb": (
-        UwbConfig,
-        {
-            "noise_m": (0.0, 2.0),
-            "bias_m": (-5.0, 5.0),
-            "rate_hz": (0.5, 100.0),
-            "dropout_probability": (0.0, 1.0),
-            "outlier_probability": (0.0, 1.0),
-            "outlier_m": (0.0, 50.0),
-            "max_range_m": (10.0, 1000.0),
-        },
-    ),
-    "post_detector": (
-        PostDetectorConfig,
-        {
-            "lead_m": (0.0, 3.0),
-            "miss_probability": (0.0, 1.0),
-            "false_per_km": (0.0, 100.0),
-        },
-    ),
-    "imu": (
-        ImuConfig,
-        {
-            "accel_noise_mps2": (0.0, 2.0),
-            "accel_bias_mps2": (-2.0, 2.0),
-            "tilt_noise_deg": (0.0, 5.0),
-            "tilt_bias_deg": (-5.0, 5.0),
-        },
-    ),
-    "odometry": (
-        OdometryConfig,
-        {
-            "scale_error": (-0.1, 0.1),
-            "speed_noise_mps": (0.0, 0.5),
-            "counts_per_rev": (16, 1_000_000),
-        },
-    ),
-    "gauges": (
-        GaugeConfig,
-        {
-            "thickness_noise_mm": (0.0, 1.0),
-            "thickness_rate_hz": (0.01, 100.0),
-            "max_speed_mps": (0.0, 5.0),
-            "coating_noise_fraction": (0.0, 0.5),
-            "coating_noise_um": (0.0, 50.0),
-            "coating_duration_s": (0.1, 120.0),
-            "height_noise_mm": (0.0, 50.0),
-            "height_rate_hz": (0.01, 100.0),
-            "height_sensor_offset_mm": (0.0, 1000.0),
-        },
-    ),
-}
-_DEFECT_COUNT: Range = (0, 100_000)
-_TOP = {"name", "seed", "duration_s", "description", "route", "robot", "leader", "wind"}
-_TOP |= {"sensors", "defects", "simulation", "control"}
-_DURATION: Range = (1.0, 10_000_000.0)
-_SEED: Range = (0, 2**63 - 1)
-
-
 def _where(table: str, key: str) -> str:
     return f"{key}" if not table else f"[{table}] {key}"
 
@@ -228,7 +84,9 @@ def _sub(data: Mapping[str, Any], table: str, key: str) -> Mapping[str, Any]:
     return value
 
 
-def _number(value: Any, table: str, key: str, bounds: Range, *, integer: bool = False) -> float:
+def _number(
+    value: Any, table: str, key: str, bounds: ranges.Range, *, integer: bool = False
+) -> float:
     lo, hi = bounds
     kind = "an integer" if integer else "a number"
     ok = isinstance(value, int) if integer else isinstance(value, int | float)
@@ -247,12 +105,15 @@ def _string(value: Any, table: str, key: str, choices: tuple[str, ...] | None = 
 
 
 def _fields(
-    data: Mapping[str, Any], table: str, ranges: dict[str, Range], extra: set[str] = frozenset()
+    data: Mapping[str, Any],
+    table: str,
+    allowed: dict[str, ranges.Range],
+    extra: set[str] = frozenset(),
 ) -> dict[str, float]:
     """The numeric keys of one table, range-checked; other keys must be in ``extra``."""
-    _keys(data, table, set(ranges) | set(extra))
+    _keys(data, table, set(allowed) | set(extra))
     out: dict[str, float] = {}
-    for key, bounds in ranges.items():
+    for key, bounds in allowed.items():
         if key in data:
             integer = isinstance(bounds[0], int) and isinstance(bounds[1], int)
             out[key] = _number(data[key], table, key, bounds, integer=integer)
@@ -283,16 +144,16 @@ def _intervals(items, table: str, start: float, end: float, what: str) -> None:
 def _route(data: Mapping[str, Any], defects: DefectConfig) -> RouteConfig:
     table = "route"
     route = _sub(data, "", table)
-    extra = set(_GUARDRAIL) | {"joint_step_mm", "reinforced", "curves", "grades"}
-    numbers = _fields(route, table, _ROUTE, extra)
-    rail = _fields({k: route[k] for k in _GUARDRAIL if k in route}, table, _GUARDRAIL)
+    extra = set(ranges.GUARDRAIL) | {"joint_step_mm", "reinforced", "curves", "grades"}
+    numbers = _fields(route, table, ranges.ROUTE, extra)
+    rail = _fields({k: route[k] for k in ranges.GUARDRAIL if k in route}, table, ranges.GUARDRAIL)
     lo_hi = route.get("joint_step_mm", [0.0, 5.0])
     if not isinstance(lo_hi, list) or len(lo_hi) != 2:
         raise ScenarioError(
-            f"[route] joint_step_mm = {lo_hi!r}: must be [min, max] in {_JOINT_STEP_MM}"
+            f"[route] joint_step_mm = {lo_hi!r}: must be [min, max] in {ranges.JOINT_STEP_MM}"
         )
-    step_lo = _number(lo_hi[0], table, "joint_step_mm[0]", _JOINT_STEP_MM)
-    step_hi = _number(lo_hi[1], table, "joint_step_mm[1]", (step_lo, _JOINT_STEP_MM[1]))
+    step_lo = _number(lo_hi[0], table, "joint_step_mm[0]", ranges.JOINT_STEP_MM)
+    step_hi = _number(lo_hi[1], table, "joint_step_mm[1]", (step_lo, ranges.JOINT_STEP_MM[1]))
     start = numbers.get("start_chainage_m", 0.0)
     end = start + numbers.get("length_m", RouteConfig().length_m)
     reinforced = []
@@ -305,19 +166,19 @@ def _route(data: Mapping[str, Any], defects: DefectConfig) -> RouteConfig:
     curves = []
     for n, c in enumerate(_list_of_tables(route, table, "curves")):
         where = f"route.curves.{n}"
-        kw = _fields(c, where, _CURVE, {"direction"})
-        missing = sorted(set(_CURVE) - set(kw))
+        kw = _fields(c, where, ranges.CURVE, {"direction"})
+        missing = sorted(set(ranges.CURVE) - set(kw))
         if missing:
-            raise ScenarioError(f"[{where}] {missing[0]}: required, in {_CURVE[missing[0]]}")
+            raise ScenarioError(f"[{where}] {missing[0]}: required, in {ranges.CURVE[missing[0]]}")
         direction = _string(c.get("direction", "left"), where, "direction", ("left", "right"))
         curves.append(Curve(direction=direction, **kw))
     grades = []
     for n, g in enumerate(_list_of_tables(route, table, "grades")):
         where = f"route.grades.{n}"
-        kw = _fields(g, where, _GRADE)
-        missing = sorted(set(_GRADE) - set(kw))
+        kw = _fields(g, where, ranges.GRADE)
+        missing = sorted(set(ranges.GRADE) - set(kw))
         if missing:
-            raise ScenarioError(f"[{where}] {missing[0]}: required, in {_GRADE[missing[0]]}")
+            raise ScenarioError(f"[{where}] {missing[0]}: required, in {ranges.GRADE[missing[0]]}")
         grades.append(Grade(kw["start_m"], kw["length_m"], kw["grade_percent"] / 100.0))
     _intervals(curves, "route.curves", start, end, "curve")
     _intervals(grades, "route.grades", start, end, "grade")
@@ -340,7 +201,7 @@ def _defects(data: Mapping[str, Any]) -> DefectConfig:
     defects = _sub(data, "", table)
     _keys(defects, table, set(DEFECT_KINDS) | {"at"})
     counts = {
-        k: int(_number(defects[k], table, k, _DEFECT_COUNT, integer=True))
+        k: int(_number(defects[k], table, k, ranges.DEFECT_COUNT, integer=True))
         for k in DEFECT_KINDS
         if k in defects
     }
@@ -355,7 +216,7 @@ def _defects(data: Mapping[str, Any]) -> DefectConfig:
 
 
 def _robot(data: Mapping[str, Any], simulation: Mapping[str, float]) -> RobotParams:
-    kw = _fields(_sub(data, "", "robot"), "robot", _ROBOT)
+    kw = _fields(_sub(data, "", "robot"), "robot", ranges.ROBOT)
     steps = {k: v for k, v in simulation.items() if k in ("coarse_step_s", "fine_step_s")}
     params = RobotParams(**kw, **steps)
     if params.peak_torque_nm < params.rated_torque_nm:
@@ -379,7 +240,7 @@ def _robot(data: Mapping[str, Any], simulation: Mapping[str, float]) -> RobotPar
 def _leader(data: Mapping[str, Any], base: Path) -> LeaderConfig:
     table = "leader"
     leader = _sub(data, "", table)
-    kw = _fields(leader, table, _LEADER, {"profile", "csv"})
+    kw = _fields(leader, table, ranges.LEADER, {"profile", "csv"})
     profile = _string(leader.get("profile", "periodic"), table, "profile", PROFILES)
     script: tuple[tuple[float, float], ...] = ()
     if profile == "scripted":
@@ -401,22 +262,22 @@ def _leader(data: Mapping[str, Any], base: Path) -> LeaderConfig:
 
 def _sensors(data: Mapping[str, Any]) -> SensorConfig:
     sensors = _sub(data, "", "sensors")
-    _keys(sensors, "sensors", set(_SENSORS))
+    _keys(sensors, "sensors", set(ranges.SENSORS))
     built = {}
-    for name, (cls, ranges) in _SENSORS.items():
-        built[name] = cls(**_fields(_sub(sensors, "sensors", name), f"sensors.{name}", ranges))
+    for name, (cls, bounds) in ranges.SENSORS.items():
+        built[name] = cls(**_fields(_sub(sensors, "sensors", name), f"sensors.{name}", bounds))
     return SensorConfig(**built)
 
 
 def _parse(data: Mapping[str, Any], name: str, base: Path, source: Path | None) -> Scenario:
-    _keys(data, "", _TOP)
-    simulation = _fields(_sub(data, "", "simulation"), "simulation", _SIMULATION)
-    duration = _number(data.get("duration_s", 600.0), "", "duration_s", _DURATION)
+    _keys(data, "", ranges.TOP_KEYS)
+    simulation = _fields(_sub(data, "", "simulation"), "simulation", ranges.SIMULATION)
+    duration = _number(data.get("duration_s", 600.0), "", "duration_s", ranges.DURATION_S)
     world = WorldConfig(
         route=_route(data, _defects(data)),
         robot=_robot(data, simulation),
         leader=_leader(data, base),
-        wind=WindConfig(**_fields(_sub(data, "", "wind"), "wind", _WIND)),
+        wind=WindConfig(**_fields(_sub(data, "", "wind"), "wind", ranges.WIND)),
         sensors=_sensors(data),
         robot_start_offset_m=simulation.get("robot_start_offset_m", 1.0),
         horizon_s=simulation.get("horizon_s", max(duration * 1.5, 3600.0)),
@@ -429,7 +290,7 @@ def _parse(data: Mapping[str, Any], name: str, base: Path, source: Path | None) 
     control = _sub(data, "", "control")
     return Scenario(
         name=_string(data.get("name", name), "", "name"),
-        seed=int(_number(data.get("seed", 0), "", "seed", _SEED, integer=True)),
+        seed=int(_number(data.get("seed", 0), "", "seed", ranges.SEED, integer=True)),
         duration_s=duration,
         description=_string(data.get("description", ""), "", "description"),
         world=world,

@@ -156,3 +156,16 @@ def test_imu_filtered_acceleration_jumps_when_a_wheel_hits_a_step():
         robot.step(0.3, True, False, 0.005)
         lows.append(robot.accel_lp_mps2)
     assert min(lows) < -1.0
+
+
+def test_after_a_stall_backing_off_and_approaching_faster_crosses():
+    route = rail(step_mm=5.0)
+    robot, joint_m = robot_before_joint(route)
+    robot.start_at_speed(0.05)
+    _drive(robot, 0.05, 12.0)
+    assert robot.overcurrent
+    robot.step(0.0, False, False, 0.2)  # the drivers re-arm with torque disabled
+    assert not robot.overcurrent
+    _drive(robot, -0.2, 2.0)
+    _drive(robot, 0.35, 4.0)
+    assert robot.axle_positions()[1] > joint_m
