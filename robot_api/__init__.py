@@ -19,6 +19,7 @@ from robot_api.commands import (
     SetParams,
     StartSession,
     Stop,
+    describe_command_error,
     parse_command,
 )
 from robot_api.common import Mode
@@ -75,6 +76,7 @@ __all__ = [
     "StreamAck",
     "Telemetry",
     "TelemetryEnvelope",
+    "describe_command_error",
     "parse_command",
     "parse_envelope",
 ]

@@ -10,31 +10,11 @@ from pydantic import ValidationError
 
 from backend.deps import ArchiveDep, FleetDep, Operator
 from backend.errors import RobotUnreachable, UnknownRobot
-from robot_api import Ack, EStop, StartSession, parse_command
+from robot_api import Ack, EStop, StartSession, describe_command_error, parse_command
 
 router = APIRouter(prefix="/api/robots", tags=["robots"])
 
 _CONSOLE_ONLY = {"heartbeat"}
-
-
-def _field_errors(exc: ValidationError) -> str:
-    """``params.speed_max_mps: Input should be ...`` for each error, without the union tag."""
-    parts = []
-    for err in exc.errors():
-        loc = [str(p) for p in err["loc"]]
-        if loc and loc[0] in {
-            "start_session",
-            "pause",
-            "resume",
-            "stop",
-            "estop",
-            "reset_estop",
-            "set_params",
-            "heartbeat",
-        }:
-            loc = loc[1:]
-        parts.append(f"{'.'.join(loc) or 'body'}: {err['msg']}")
-    return "; ".join(parts)
 
 
 @router.get("")
@@ -77,7 +57,7 @@ async def send_command(
     try:
         command = parse_command(fields)
     except ValidationError as exc:
-        raise HTTPException(422, _field_errors(exc)) from exc
+        raise HTTPException(422, describe_command_error(exc)) from exc
     if isinstance(command, StartSession) and command.route is None:
         raise HTTPException(422, "route: the console needs the route to archive the session")
 
