@@ -82,6 +82,8 @@ class RobotDynamics:
         self.wheel_speed_mps = 0.0
         self.accel_mps2 = 0.0
         self.accel_lp_mps2 = 0.0
+        self.mean_accel_mps2 = 0.0
+        """Mean acceleration over the last :meth:`step` (speed change / dt)."""
         self.torque_nm = 0.0
         self.current_a = 0.0
         self.overcurrent = False
@@ -174,6 +176,7 @@ class RobotDynamics:
             self.overcurrent = False
             self._oc_timer_s = 0.0
         self._wind_mps = self._headwind(self.t_s, self.route.heading_at(self.chainage_m))
+        v_start = self.speed_mps
         end = self.t_s + dt_s
         while self.t_s < end - 1e-12:
             h = self._substep()
@@ -184,6 +187,7 @@ class RobotDynamics:
             self._advance(speed_cmd, torque_enabled, brake, h)
             self.t_s += h
         self.t_s = round(end, 9)
+        self.mean_accel_mps2 = (self.speed_mps - v_start) / dt_s
 
     def _substep(self) -> float:
         """Fine on a step's arc; elsewhere coarse, shortened to land just short of an edge."""

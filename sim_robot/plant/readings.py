@@ -43,6 +43,7 @@ class Truth:
     robot_chainage_m: float
     robot_speed_mps: float
     robot_accel_mps2: float
+    """Mean acceleration over the last step (the IMU's filtered value is in Measurements)."""
     wheel_speed_mps: float
     leader_chainage_m: float
     """Median-rail chainage abeam the leader."""

@@ -195,7 +195,7 @@ class PlantWorld:
             t_s=self.t_s,
             robot_chainage_m=s,
             robot_speed_mps=robot.speed_mps,
-            robot_accel_mps2=robot.accel_mps2,
+            robot_accel_mps2=robot.mean_accel_mps2,
             wheel_speed_mps=robot.wheel_speed_mps,
             leader_chainage_m=leader_s,
             leader_speed_mps=self.leader.speed_mps,

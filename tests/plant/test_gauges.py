@@ -86,3 +86,25 @@ def test_every_detected_post_gets_a_tilt_reading_equal_to_its_lean():
     for r in tilts:
         post = w.route.posts[r.post_index]
         assert r.value == pytest.approx(post.tilt_deg, abs=0.5)
+
+
+def test_centre_height_next_to_a_leaning_post_needs_and_gets_the_pose_correction():
+    route = RouteConfig(
+        length_m=200.0,
+        guardrail=GuardrailConfig(
+            joint_step_mm=(0.0, 0.0), defects=DefectConfig(counts={"tilted_post": 12})
+        ),
+    )
+    sensors = SensorConfig(
+        imu=ImuConfig(tilt_noise_deg=0.0), gauges=GaugeConfig(height_rate_hz=5.0)
+    )
+    w = world(route=route, sensors=sensors)
+    readings = [r for r in _readings(w, 0.5, 300.0) if r.kind == "centre_height"]
+    leaning = [r for r in readings if abs(w.route.beam_roll_at(r.chainage_m)) > np.radians(4)]
+    assert leaning
+    for r in leaning:
+        truth = w.route.panel_at(r.chainage_m).centre_height_mm
+        roll = w.route.beam_roll_at(r.chainage_m)
+        uncorrected = (truth + 120.0) / np.cos(roll) - 120.0
+        assert abs(uncorrected - truth) > 1.5
+        assert r.value == pytest.approx(truth, abs=4.0)
