@@ -130,6 +130,8 @@ def ingest(engine: Engine, items: Iterable[IngestItem]) -> IngestResult:
     for i, item in enumerate(batch):
         check_stream_key(item, f"batch[{i}]", seen_ids)
     result = IngestResult()
+    if not batch:
+        return result
     with writing(engine).begin() as conn:
         _ensure_robots(conn, {item.robot_id for item in batch}, batch)
         contexts = _session_contexts(conn, {i.session_id for i in batch if i.session_id})
