@@ -1,5 +1,6 @@
 """The robot as a real OS process: it listens, runs a session and streams what it finds."""
 
+import httpx
 import pytest
 
 from tests.utils.robot_client import RobotClient
@@ -53,3 +54,29 @@ def test_estop_over_the_wire_cuts_motion_and_latches(robot):
         refused = client.command("resume")
     assert refused.status == "refused"
     assert "e-stop is latched" in refused.reason
+
+
+def set_clock(robot, **body):
+    response = httpx.put(f"{robot.url}/v1/sim/clock", json=body, headers=robot.headers)
+    assert response.status_code == 200, response.text
+    return response.json()
+
+
+def test_reset_estop_is_refused_until_the_robot_stands_still(robot):
+    with RobotClient(robot.url, robot.token) as client, client.stream() as stream:
+        client.command("start_session", session_id="s-3", params={"target_distance_m": 0.0})
+        stream.telemetry_where(lambda p: p.speed_mps > 0.2)
+        assert set_clock(robot, paused=True) == {"speed": 20.0, "paused": True}
+        client.command("estop")
+        early = client.command("reset_estop")
+        assert early.status == "refused"
+        assert "still moving" in early.reason
+        set_clock(robot, paused=False)
+        stream.telemetry_where(lambda p: abs(p.speed_mps) < STILL_MPS)
+        assert client.command("reset_estop").status == "accepted"
+
+
+def test_clock_speed_out_of_range_is_refused_by_name(robot):
+    response = httpx.put(f"{robot.url}/v1/sim/clock", json={"speed": 0}, headers=robot.headers)
+    assert response.status_code == 422
+    assert response.json()["detail"].startswith("speed: expected 0 < speed <= 1000")

@@ -18,7 +18,7 @@ from websockets.sync.client import ClientConnection, connect
 
 from robot_api import Ack, Envelope, RobotInfo, StreamAck, parse_envelope
 
-__all__ = ["RobotClient", "StreamClient", "new_id"]
+__all__ = ["RobotClient", "StreamClient", "events_named", "new_id"]
 
 _counter = itertools.count(1)
 
@@ -26,6 +26,11 @@ _counter = itertools.count(1)
 def new_id(prefix: str = "cmd") -> str:
     """A fresh Identifier-safe id."""
     return f"{prefix}-{next(_counter)}-{uuid.uuid4().hex[:8]}"
+
+
+def events_named(envelopes: list[Envelope], name: str) -> list[Envelope]:
+    """The event envelopes whose event kind is ``name``."""
+    return [e for e in envelopes if e.kind == "event" and e.payload.event == name]
 
 
 class RobotClient:

@@ -1,0 +1,48 @@
+"""Every endpoint and the stream demand the bearer token."""
+
+import httpx
+import pytest
+from websockets.exceptions import ConnectionClosed
+from websockets.sync.client import connect
+
+from robot_api import CLOSE_UNAUTHORIZED
+
+
+@pytest.mark.parametrize(
+    "headers", [{}, {"Authorization": "Bearer wrong-token"}, {"Authorization": "Basic abc"}]
+)
+def test_info_without_the_right_token_is_401(robot, headers):
+    response = httpx.get(f"{robot.url}/v1/info", headers=headers)
+    assert response.status_code == 401
+    assert response.json()["error"] == "unauthorized"
+
+
+def test_a_command_with_a_wrong_token_is_401_and_has_no_effect(robot):
+    body = {"type": "estop", "command_id": "conf-unauthorised-estop"}
+    response = httpx.post(
+        f"{robot.url}/v1/commands", json=body, headers={"Authorization": "Bearer wrong-token"}
+    )
+    assert response.status_code == 401
+    assert response.json()["error"] == "unauthorized"
+    assert (
+        robot.client.command("heartbeat", command_id="conf-unauthorised-estop").duplicate is False
+    )
+
+
+def ws_url(robot, query=""):
+    return robot.url.replace("http://", "ws://") + "/v1/stream" + query
+
+
+def test_stream_with_a_wrong_token_is_closed_4401(robot):
+    headers = {"Authorization": "Bearer nope"}
+    with (
+        connect(ws_url(robot), additional_headers=headers) as ws,
+        pytest.raises(ConnectionClosed) as closed,
+    ):
+        ws.recv(timeout=5)
+    assert closed.value.rcvd.code == CLOSE_UNAUTHORIZED
+
+
+def test_stream_takes_the_token_as_a_query_parameter(robot):
+    with connect(ws_url(robot, f"?token={robot.token}")) as ws:
+        assert ws.recv(timeout=5)

@@ -1,0 +1,86 @@
+"""Bad input gets a 4xx (or a close code) naming what is wrong, and the robot carries on."""
+
+import httpx
+import pytest
+from websockets.exceptions import ConnectionClosed
+
+from robot_api import CLOSE_BAD_MESSAGE, CLOSE_TOO_LARGE, ErrorBody
+
+
+def post_raw(robot, content: bytes) -> httpx.Response:
+    return robot.client.http.post(
+        "/v1/commands", content=content, headers={"Content-Type": "application/json"}
+    )
+
+
+def error_of(response: httpx.Response) -> ErrorBody:
+    return ErrorBody.model_validate_json(response.content)
+
+
+def test_malformed_json_is_400(robot):
+    response = post_raw(robot, b'{"type": "estop", "command_id": ')
+    assert response.status_code == 400
+    assert error_of(response).error == "malformed_json"
+
+
+def test_unknown_command_type_is_422_naming_the_type(robot):
+    response = robot.client.post({"type": "self_destruct", "command_id": "conf-x1"})
+    assert response.status_code == 422
+    body = error_of(response)
+    assert body.error == "invalid_command"
+    assert body.detail.startswith("type")
+
+
+@pytest.mark.parametrize(
+    ("params", "field"),
+    [
+        ({"speed_max_mps": 2.0}, "params.speed_max_mps"),
+        ({"horizon_steps": 5}, "params.horizon_steps"),
+        ({"telemetry_hz": 500}, "params.telemetry_hz"),
+    ],
+)
+def test_parameter_out_of_range_is_422_naming_the_field(robot, params, field):
+    response = robot.client.post({"type": "set_params", "command_id": "conf-p", "params": params})
+    assert response.status_code == 422
+    body = error_of(response)
+    assert body.error == "invalid_command"
+    assert body.detail.startswith(field)
+
+
+def test_missing_command_id_is_422_naming_it(robot):
+    response = robot.client.post({"type": "heartbeat"})
+    assert response.status_code == 422
+    assert "command_id" in error_of(response).detail
+
+
+def test_oversized_command_is_413(robot):
+    body = b'{"type": "estop", "command_id": "conf-big", "reason": "' + b"x" * 20_000 + b'"}'
+    response = post_raw(robot, body)
+    assert response.status_code == 413
+    assert error_of(response).error == "too_large"
+
+
+def test_the_robot_keeps_running_after_bad_input(robot):
+    with robot.fresh_stream() as stream:
+        post_raw(robot, b"\xff\xfe not json")
+        robot.client.post({"type": "nope", "command_id": "conf-y"})
+        assert robot.client.command("heartbeat").status == "accepted"
+        assert stream.recv().kind == "telemetry"
+
+
+def test_a_frame_that_is_not_a_stream_ack_closes_4400(robot):
+    with robot.fresh_stream() as stream:
+        stream.send_raw('{"type": "hello"}')
+        with pytest.raises(ConnectionClosed) as closed:
+            while True:
+                stream.recv()
+    assert closed.value.rcvd.code == CLOSE_BAD_MESSAGE
+
+
+def test_a_frame_over_64_kib_closes_1009(robot):
+    with robot.fresh_stream() as stream:
+        stream.send_raw("x" * (64 * 1024 + 1))
+        with pytest.raises(ConnectionClosed) as closed:
+            while True:
+                stream.recv()
+    assert closed.value.rcvd.code == CLOSE_TOO_LARGE
