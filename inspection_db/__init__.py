@@ -23,6 +23,7 @@ from inspection_db.audit import (
 from inspection_db.defects import DefectPage, DefectRow, acknowledge_defect, list_defects
 from inspection_db.engine import make_engine
 from inspection_db.errors import ArchiveError, Conflict, InvalidInput, NotFound, RuleFileError
+from inspection_db.event_log import EventPage, EventRow, list_events
 from inspection_db.ingestion import IngestResult, Rejection, ingest, last_committed_seq
 from inspection_db.migrate import upgrade
 from inspection_db.queries import (
@@ -66,6 +67,8 @@ __all__ = [
     "Conflict",
     "DefectPage",
     "DefectRow",
+    "EventPage",
+    "EventRow",
     "IngestEvent",
     "IngestMeasurement",
     "IngestResult",
@@ -92,6 +95,7 @@ __all__ = [
     "last_committed_seq",
     "list_command_audit",
     "list_defects",
+    "list_events",
     "list_sessions",
     "load_profile",
     "make_engine",

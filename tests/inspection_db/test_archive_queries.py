@@ -17,6 +17,7 @@ from inspection_db import (
     get_session,
     ingest,
     list_defects,
+    list_events,
     list_sessions,
     per_post_table,
     telemetry_buckets,
@@ -185,3 +186,23 @@ def test_defect_pages_follow_ids(engine, make_measurement):
     second = list_defects(engine, limit=3, after_id=first.next_after_id)
     assert [d.seq for d in first.items + second.items] == [1, 2, 3, 4, 5]
     assert second.next_after_id is None
+
+
+def test_events_list_by_session_and_name_with_rejections_among_them(
+    engine, make_measurement, make_event
+):
+    ingest(
+        engine,
+        [
+            make_event(1),
+            make_measurement(2, value=float("nan")),
+            make_event(3, event="alarm", severity="alarm", message="crossing failed twice"),
+        ],
+    )
+    assert [e.seq for e in list_events(engine, session_id="s-1").items] == [1, 2, 3]
+    (rejected,) = list_events(engine, event="record_rejected").items
+    assert rejected.data["field"] == "value"
+    (alarm,) = list_events(engine, severity="alarm").items
+    assert alarm.message == "crossing failed twice"
+    first = list_events(engine, limit=2)
+    assert [e.seq for e in list_events(engine, after_id=first.next_after_id).items] == [3]
