@@ -237,20 +237,21 @@ class RobotDynamics:
             and ((corner_f or corner_r) and cmd > 0.02)
         )
         wheel = cmd * p.stall_slip_ratio if self.stalled else self.wheel_speed_mps
+        hub_cap = p.adhesion_mu * N_hub
         if enabled and not self.overcurrent:
             err = cmd - wheel
-            F_dem = self._kp * err + self._integral_n
-            T = F_dem * r
+            T = (self._kp * err + self._integral_n) * r
             saturated = abs(T) > self._t_max
             if saturated:
                 T = math.copysign(self._t_max, T)
+            # Anti-windup at the driver's torque limit (a spinning hub already shows
+            # in the measured hub speed, so it needs none).
             if not saturated or err * T < 0:
                 self._integral_n += self._ki * err * dt
         else:
             T = 0.0
             self._integral_n = 0.0
         F_motor = T / r
-        hub_cap = p.adhesion_mu * N_hub
         F_hub = max(-hub_cap, min(hub_cap, F_motor / 2))
         F_drive = F_hub * ((0.0 if climbing_f else 1.0) + (0.0 if climbing_r else 1.0))
 
@@ -308,8 +309,9 @@ class RobotDynamics:
         self.chainage_m, self.speed_mps = s_new, v_new
         if self.stalled:
             self.wheel_speed_mps = wheel
-        elif abs(F_motor / 2) > hub_cap and cmd * F_motor > 0:
-            self.wheel_speed_mps = cmd if abs(cmd) > abs(v_new) else v_new
+        elif abs(F_motor / 2) > hub_cap:
+            spin = (abs(F_motor / 2) - hub_cap) / p.slip_damping_n_per_mps
+            self.wheel_speed_mps = v_new + math.copysign(spin, F_motor)
         else:
             self.wheel_speed_mps = v_new
         self.wheel_travel_m += self.wheel_speed_mps * dt
