@@ -111,6 +111,12 @@ def test_viser_view_is_embedded_from_the_backends_url(page, backend):
     frame = page.locator("#viser-frame")
     expect(frame).to_have_attribute("src", re.compile(re.escape(url.rstrip("/"))))
     assert httpx.get(url, timeout=5).status_code == 200
+    page.click("#scene-toggle")
+    expect(frame).to_have_count(0)
+    page.reload()
+    expect(page.locator("#scene-toggle")).to_have_text("Show 3D view")
+    page.click("#scene-toggle")
+    expect(frame).to_have_count(1)
 
 
 def wait_for_open_defect(backend, session_id: str, timeout_s: float = 30.0) -> dict:
@@ -139,3 +145,16 @@ def test_engineer_acknowledges_a_defect_by_name(page, backend):
     assert any(
         d["id"] == defect["id"] and d["acknowledged_by"] == "Engineer Li" for d in acked["data"]
     )
+
+
+def test_link_state_shows_a_lost_backend_and_reconnects_by_itself(page, backend):
+    # Last in the module: it restarts the shared backend.
+    expect(page.locator("#link-state")).to_have_text("live")
+    backend.stop()
+    expect(page.locator("#link-state")).to_have_attribute(
+        "data-state", re.compile("waiting|connecting")
+    )
+    expect(page.locator(f"{CARD} .link-dot.up")).to_have_count(0)
+    backend.start()
+    expect(page.locator("#link-state")).to_have_text("live", timeout=20_000)
+    expect(page.locator(f"{CARD} .link-dot.up")).to_be_visible(timeout=10_000)

@@ -100,8 +100,8 @@ export class ArchiveView {
           h("td", {}, s.id),
           h("td", {}, s.robot_id),
           h("td", { class: `status-${s.status}` }, s.status),
-          h("td", {}, new Date(s.started_at).toLocaleString()),
-          h("td", {}, s.ended_at ? new Date(s.ended_at).toLocaleTimeString() : "—"),
+          h("td", {}, new Date(s.started_at).toLocaleString([], { hour12: false })),
+          h("td", {}, s.ended_at ? new Date(s.ended_at).toLocaleTimeString([], { hour12: false }) : "—"),
           h("td", {}, s.route ? `${s.route.highway_code} ${s.route.direction} ${formatChainage(s.route.chainage_origin_m)} +${s.route.length_m} m` : "—"),
           h("td", { title: s.standard_profile }, s.standard_profile),
           h("td", { class: "num" }, s.posts_inspected),
@@ -133,7 +133,7 @@ export class ArchiveView {
     const defects = h("div", { id: "archive-defects" });
     const events = h("div", { id: "archive-events" });
     this.detailBox.replaceChildren(
-      h("section", { class: "panel" }, h("h2", {}, `Measurements — ${sessionId}`), measurements),
+      h("section", { class: "panel" }, h("h2", {}, "Measurements — ", h("span", { class: "target" }, sessionId)), measurements),
       h("div", { class: "two-col" },
         h("section", { class: "panel" }, h("h2", {}, "Per post"), posts),
         h("section", { class: "panel" }, h("h2", {}, "Defects"), defects),
