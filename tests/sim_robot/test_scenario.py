@@ -145,3 +145,23 @@ def test_a_minimal_file_gets_the_documented_defaults(tmp_path):
     s = load_scenario(path)
     assert (s.name, s.seed, s.world.route.length_m) == ("tiny", 3, 1000.0)
     assert s.world.route.guardrail.joint_step_mm == (0.0, 5.0)
+
+
+def _ranged_keys():
+    from sim_robot import scenario_ranges as r
+
+    tables = {"route": r.ROUTE | r.GUARDRAIL, "robot": r.ROBOT, "leader": r.LEADER}
+    tables |= {"wind": r.WIND, "simulation": r.SIMULATION}
+    tables |= {f"sensors.{name}": bounds for name, (_cls, bounds) in r.SENSORS.items()}
+    for table, keys in tables.items():
+        for key, (lo, hi) in keys.items():
+            yield table, key, lo, hi
+
+
+@pytest.mark.parametrize(("table", "key", "lo", "hi"), list(_ranged_keys()))
+def test_every_ranged_key_refuses_a_value_above_its_range_and_says_so(table, key, lo, hi):
+    too_big = hi + (1 if isinstance(hi, int) else abs(hi) * 0.5 + 1.0)
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_mapping(_with(f"{table}.{key}", too_big))
+    assert f"[{table}] {key} = {too_big!r}" in str(info.value)
+    assert f"[{lo}, {hi}]" in str(info.value)

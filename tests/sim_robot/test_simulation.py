@@ -2,6 +2,8 @@
 
 import math
 
+import pytest
+
 from sim_robot.control.interfaces import Measurements, MotionCommand
 from sim_robot.scenario import load_scenario
 from sim_robot.simulation import SimulatedRobot
@@ -114,3 +116,21 @@ def test_uwb_dropout_fault_gives_none_ranges():
     samples = _run(robot, 0.0, 2.0)
     assert all(m.uwb_range_m is None for m in samples[:-1])
     assert _run(robot, 0.0, 1.0)[-1].uwb_range_m is not None
+
+
+def test_imu_shows_the_jolt_and_the_pitch_of_a_joint_crossing():
+    robot = SimulatedRobot(load_scenario("paper-crossing"))
+    samples = _run(robot, 0.3, 30.0, dt=0.02)
+    assert robot.truth().step_impacts >= 4
+    assert min(m.imu_accel_mps2 for m in samples) < -0.8
+    pitch_step = math.atan(0.005 / robot.world.config.robot.wheelbase_m)
+    assert max(m.imu_pitch_rad for m in samples) == pytest.approx(pitch_step, abs=0.003)
+
+
+def test_odometry_counts_the_spinning_hub_while_the_robot_is_stalled():
+    robot = SimulatedRobot(load_scenario("paper-crossing"))
+    samples = _run(robot, 0.08, 70.0)
+    truth = robot.truth()
+    assert truth.stalled or truth.overcurrent
+    travelled = truth.robot_chainage_m - robot.route.start_chainage_m - 1.0
+    assert samples[-1].odometry_m > travelled + 0.2
