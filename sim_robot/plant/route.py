@@ -125,20 +125,26 @@ class Route:
 
     # -- geometry ---------------------------------------------------------------
     def _build_grid(self) -> None:
-        n = math.ceil(self.config.length_m / _GRID_M) + 1
-        s = self.start_chainage_m + np.arange(n) * _GRID_M
-        s[-1] = min(s[-1], self.end_chainage_m + _GRID_M)
-        mid = s[:-1] + _GRID_M / 2
+        """Rail and lane geometry on a 1 m grid that includes every profile break.
+
+        Curvature and grade are constant inside each cell, so heading, elevation and
+        the lane's arc length integrate exactly; x, y use the cell's mid heading.
+        """
+        start, end = self.start_chainage_m, self.end_chainage_m
+        grid = start + np.arange(0.0, self.config.length_m, _GRID_M)
+        breaks = [b for b in self.profile_breaks() if start < b < end]
+        s = np.unique(np.concatenate((grid, breaks, [end])))
+        ds = np.diff(s)
+        mid = s[:-1] + ds / 2
         kappa = np.array([self.curvature_at(m) for m in mid])
         grade = np.array([self.grade_at(m) for m in mid])
-        psi = np.concatenate(([0.0], np.cumsum(kappa * _GRID_M)))
-        psi_mid = psi[:-1] + kappa * _GRID_M / 2
-        x = np.concatenate(([0.0], np.cumsum(np.cos(psi_mid) * _GRID_M)))
-        y = np.concatenate(([0.0], np.cumsum(np.sin(psi_mid) * _GRID_M)))
-        z = np.concatenate(([0.0], np.cumsum(grade * _GRID_M)))
-        sigma = np.concatenate(
-            ([0.0], np.cumsum((1.0 + self.lateral_distance_m * kappa) * _GRID_M))
-        )
+        psi = np.concatenate(([0.0], np.cumsum(kappa * ds)))
+        psi_mid = psi[:-1] + kappa * ds / 2
+        x = np.concatenate(([0.0], np.cumsum(np.cos(psi_mid) * ds)))
+        y = np.concatenate(([0.0], np.cumsum(np.sin(psi_mid) * ds)))
+        z = np.concatenate(([0.0], np.cumsum(grade * ds)))
+        stretch = 1.0 + self.lateral_distance_m * kappa
+        sigma = np.concatenate(([0.0], np.cumsum(stretch * ds)))
         self._s, self._x, self._y, self._z = s.tolist(), x.tolist(), y.tolist(), z.tolist()
         self._psi, self._sigma = psi.tolist(), sigma.tolist()
 

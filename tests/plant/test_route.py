@@ -69,3 +69,10 @@ def test_beam_roll_follows_the_leaning_posts():
     route = _route(length_m=40.0)
     post = route.posts[3]
     assert route.beam_roll_at(post.position_m) == pytest.approx(math.radians(post.tilt_deg))
+
+
+def test_a_curve_starting_mid_metre_on_an_odd_length_route_integrates_exactly():
+    route = _route(length_m=100.5, curves=(Curve(20.25, 50.5, 200.0, "left"),))
+    assert route.heading_at(100.5) == pytest.approx(50.5 / 200.0, rel=1e-12)
+    lane = route.lane_path_m(100.5) - route.lane_path_m(0.0)
+    assert lane == pytest.approx(100.5 + 15.0 * 50.5 / 200.0, rel=1e-12)
