@@ -105,6 +105,9 @@ def main(args: argparse.Namespace) -> int:
         return 2
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    # Accepted sockets inherit this: without it an ack's body waits ~40 ms for the
+    # client's delayed ACK of the headers (Nagle), far over the 20 ms budget.
+    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
     try:
         sock.bind((settings.host, settings.port))
     except OSError as exc:
