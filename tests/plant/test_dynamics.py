@@ -169,3 +169,22 @@ def test_after_a_stall_backing_off_and_approaching_faster_crosses():
     _drive(robot, -0.2, 2.0)
     _drive(robot, 0.35, 4.0)
     assert robot.axle_positions()[1] > joint_m
+
+
+@pytest.mark.parametrize("step_mm", [1.0, 3.0, 5.0])
+def test_every_step_in_the_scenario_range_is_crossed_at_the_mrac_joint_speed(step_mm):
+    route = rail(step_mm=step_mm)
+    robot, joint_m = robot_before_joint(route)
+    robot.start_at_speed(0.3)
+    trace = _drive(robot, 0.3, 3.0)
+    assert robot.axle_positions()[1] > joint_m
+    assert min(v for _t, _s, v, _st in trace) > 0.3 * 0.6
+
+
+def test_a_five_mm_step_stalls_at_a_third_of_the_joint_speed():
+    route = rail(step_mm=5.0)
+    robot, joint_m = robot_before_joint(route)
+    robot.start_at_speed(0.1)
+    trace = _drive(robot, 0.1, 5.0)
+    assert robot.axle_positions()[0] < joint_m
+    assert trace[-1][3]  # stalled
