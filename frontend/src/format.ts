@@ -44,10 +44,11 @@ export function formatClock(iso: string | null | undefined): string {
   return d.toLocaleTimeString([], { hour12: false });
 }
 
-/** Seconds since an ISO time, as `3 s ago` / `2 min ago`. */
-export function formatAge(iso: string | null | undefined, nowMs: number): string {
-  if (!iso) return "never";
-  const s = Math.max(0, (nowMs - new Date(iso).getTime()) / 1000);
+/** Time since an instant (epoch ms or ISO text), as `3 s ago` / `2 min ago`. */
+export function formatAge(when: number | string | null | undefined, nowMs: number): string {
+  if (when == null || when === "") return "never";
+  const thenMs = typeof when === "number" ? when : new Date(when).getTime();
+  const s = Math.max(0, (nowMs - thenMs) / 1000);
   if (!Number.isFinite(s)) return "—";
   if (s < 90) return `${Math.round(s)} s ago`;
   if (s < 5400) return `${Math.round(s / 60)} min ago`;

@@ -62,9 +62,3 @@ export class LiveSocket {
     };
   }
 }
-
-/** `ws://host/api/live` for the page's own origin. */
-export function liveUrl(loc: Location = window.location): string {
-  const scheme = loc.protocol === "https:" ? "wss:" : "ws:";
-  return `${scheme}//${loc.host}/api/live`;
-}

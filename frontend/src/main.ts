@@ -2,8 +2,9 @@
 import "./style.css";
 import { adoptTokenFromFragment, getToken, onTokenChange, setToken } from "./auth";
 import { byId } from "./dom";
-import { LiveSocket, liveUrl, type LinkState } from "./live";
+import { LiveSocket, type LinkState } from "./live";
 import { store } from "./state";
+import { liveUrl } from "./urls";
 import { ArchiveView } from "./views/archive";
 import { buildCommandPanel, buildEstop, renderCommandTarget } from "./views/commands";
 import { renderEvents, renderReadings } from "./views/logs";
@@ -87,7 +88,7 @@ function main(): void {
   // Ages and the retry countdown move even when no frame arrives.
   window.setInterval(() => store.changed(), 1000);
 
-  const socket = new LiveSocket(liveUrl(), (f) => store.apply(f), (l) => store.setLink(l));
+  const socket = new LiveSocket(liveUrl(window.location), (f) => store.apply(f), (l) => store.setLink(l));
   socket.start();
 }
 

@@ -34,6 +34,8 @@ class Store {
   events: EventEntry[] = [];
   records: RecordEntry[] = [];
   history = new Map<string, Sample[]>();
+  /** When this browser last received a frame of each robot (its own clock, so skew cannot lie). */
+  receivedAt = new Map<string, number>();
   selected: string | null = null;
   link: LinkState = { state: "connecting", attempt: 1 };
   private listeners = new Set<() => void>();
@@ -77,6 +79,7 @@ class Store {
         robot.session_id = frame.data.session_id;
         robot.last_seen = frame.t;
         robot.connected = true;
+        this.receivedAt.set(frame.robot_id, Date.now());
         this.remember(frame.robot_id, frame.data);
         break;
       }

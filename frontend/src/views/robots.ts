@@ -76,7 +76,7 @@ function update(card: HTMLElement, robot: RobotStatus, rerender: () => void): vo
   const latch = card.querySelector<HTMLElement>('[data-field="latch"]')!;
   latch.hidden = !t?.estop_latched;
   card.classList.toggle("estopped", !!t?.estop_latched);
-  set(card, "seen", formatAge(robot.last_seen, Date.now()));
+  set(card, "seen", formatAge(store.receivedAt.get(robot.robot_id) ?? robot.last_seen, Date.now()));
   set(card, "session", robot.session_id ?? t?.session_id ?? "none");
   if (!t) return;
   const route = routeOf(t.session_id, rerender);

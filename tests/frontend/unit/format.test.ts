@@ -2,6 +2,7 @@
 import assert from "node:assert/strict";
 import { test } from "node:test";
 import {
+  formatAge,
   formatChainage,
   formatNumber,
   formatPercent,
@@ -55,4 +56,11 @@ test("road chainage converts back to odometry in either direction", () => {
   assert.equal(odometryOf(12100, up), 100);
   assert.equal(odometryOf(11900, down), 100);
   assert.equal(odometryOf(routeChainage(37.5, down), down), 37.5);
+});
+
+test("age reads seconds, then minutes, from epoch ms or ISO text", () => {
+  const now = Date.parse("2026-12-12T10:00:00Z");
+  assert.equal(formatAge(now - 3_000, now), "3 s ago");
+  assert.equal(formatAge("2026-12-12T09:58:00Z", now), "2 min ago");
+  assert.equal(formatAge(null, now), "never");
 });
