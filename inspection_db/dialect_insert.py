@@ -16,6 +16,7 @@ from typing import Any
 
 from sqlalchemy import Connection, Table
 from sqlalchemy.dialects import postgresql, sqlite
+from sqlalchemy.exc import IntegrityError
 
 __all__ = ["driver_time", "insert_ignoring_duplicates", "insert_rows_ignoring_duplicates"]
 
@@ -46,12 +47,20 @@ def insert_rows_ignoring_duplicates(
     columns: Sequence[str],
     rows: Sequence[tuple[Any, ...]],
     key: Sequence[str],
+    *,
+    keys_look_new: bool = False,
 ) -> None:
-    """Bulk insert of tuples in ``columns`` order, values already converted for the driver."""
+    """Bulk insert of tuples in ``columns`` order, values already converted for the driver.
+
+    ``keys_look_new`` says the caller found none of the keys stored: PostgreSQL then tries a
+    plain INSERT first (about a third cheaper than ``ON CONFLICT``, which checks each row
+    speculatively), and falls back to ``ON CONFLICT DO NOTHING`` if a concurrent writer got
+    there first.
+    """
     if not rows:
         return
     if conn.dialect.name == "postgresql":
-        _copy_then_insert(conn, table.name, tuple(columns), rows, tuple(key))
+        _copy_then_insert(conn, table.name, tuple(columns), rows, tuple(key), keys_look_new)
         return
     sql = _bulk_sql(conn.dialect.name, table.name, tuple(columns), tuple(key))
     conn.exec_driver_sql(sql, list(rows))
@@ -63,6 +72,7 @@ def _copy_then_insert(
     columns: tuple[str, ...],
     rows: Sequence[tuple[Any, ...]],
     key: tuple[str, ...],
+    keys_look_new: bool,
 ) -> None:
     """PostgreSQL: COPY into a session-local staging table, then one INSERT … SELECT.
 
@@ -80,13 +90,19 @@ def _copy_then_insert(
         with cursor.copy(f"COPY {staging} ({names}) FROM STDIN") as copy:
             for row in rows:
                 copy.write_row(row)
-        cursor.execute(
-            f"INSERT INTO {table} ({names}) SELECT {names} FROM {staging} "
-            f"ON CONFLICT ({', '.join(key)}) DO NOTHING"
-        )
-        cursor.execute(f"TRUNCATE {staging}")
     finally:
         cursor.close()
+    insert = f"INSERT INTO {table} ({names}) SELECT {names} FROM {staging}"
+    ignoring = f"{insert} ON CONFLICT ({', '.join(key)}) DO NOTHING"
+    if keys_look_new:
+        try:
+            with conn.begin_nested():
+                conn.exec_driver_sql(insert)
+        except IntegrityError:
+            conn.exec_driver_sql(ignoring)
+    else:
+        conn.exec_driver_sql(ignoring)
+    conn.exec_driver_sql(f"TRUNCATE {staging}")
 
 
 def _sqlite_time(value: datetime) -> str:

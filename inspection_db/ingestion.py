@@ -150,11 +150,17 @@ def ingest(engine: Engine, items: Iterable[IngestItem]) -> IngestResult:
             if not isinstance(item, IngestTelemetry):
                 key = (item.robot_id, item.boot_id)
                 result.committed_seq[key] = max(result.committed_seq.get(key, 0), item.seq)
+        fresh = conn.dialect.name == "postgresql" and _keys_look_new(conn, measurements)
         insert_rows_ignoring_duplicates(
-            conn, Measurement.__table__, _MEASUREMENT_COLUMNS, measurements, _STREAM_KEY
+            conn,
+            Measurement.__table__,
+            _MEASUREMENT_COLUMNS,
+            measurements,
+            _STREAM_KEY,
+            keys_look_new=fresh,
         )
         insert_rows_ignoring_duplicates(
-            conn, Defect.__table__, _DEFECT_COLUMNS, defects, _STREAM_KEY
+            conn, Defect.__table__, _DEFECT_COLUMNS, defects, _STREAM_KEY, keys_look_new=fresh
         )
         insert_ignoring_duplicates(conn, Event.__table__, events, _STREAM_KEY)
         insert_ignoring_duplicates(
@@ -180,6 +186,33 @@ def last_committed_seq(engine: Engine, robot_id: str, boot_id: str) -> int:
             for table in (Measurement, Event)
         ]
     return max((h for h in highest if h is not None), default=0)
+
+
+def _keys_look_new(conn: Connection, rows: list[tuple[Any, ...]]) -> bool:
+    """True when the batch repeats no key and stores none already (the usual, resumed case).
+
+    One index probe per robot + boot over the batch's seq span; rows start with robot_id,
+    boot_id, seq. Defects share the measurements' keys, so the answer holds for both.
+    """
+    spans: dict[tuple[str, str], tuple[int, int]] = {}
+    for robot, boot, seq, *_ in rows:
+        lo, hi = spans.get((robot, boot), (seq, seq))
+        spans[(robot, boot)] = (min(lo, seq), max(hi, seq))
+    if len({row[:3] for row in rows}) != len(rows):
+        return False
+    for (robot, boot), (lo, hi) in spans.items():
+        stored = conn.scalar(
+            select(Measurement.id)
+            .where(
+                Measurement.robot_id == robot,
+                Measurement.boot_id == boot,
+                Measurement.seq.between(lo, hi),
+            )
+            .limit(1)
+        )
+        if stored is not None:
+            return False
+    return True
 
 
 def _ensure_robots(conn: Connection, robot_ids: set[str], batch: list[IngestItem]) -> None:

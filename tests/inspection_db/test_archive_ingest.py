@@ -221,3 +221,15 @@ def test_invalid_telemetry_is_counted_not_stored(engine, make_telemetry):
     result = ingest(engine, [make_telemetry(T0, speed_mps=math.nan)])
     assert result.telemetry_invalid == [("speed_mps", "speed_mps must be a finite number, got nan")]
     assert _count(engine, TelemetrySample) == 0
+
+
+def test_a_batch_wrongly_thought_new_still_skips_stored_keys(engine, make_measurement, monkeypatch):
+    # As if another writer stored the keys between the probe and the insert.
+    ingest(engine, [make_measurement(seq, value=3.0) for seq in range(1, 6)])
+    monkeypatch.setattr(ingestion, "_keys_look_new", lambda _conn, _rows: True)
+    result = ingest(engine, [make_measurement(seq, value=3.0) for seq in range(1, 11)])
+    assert result.highest_seq(ROBOT, BOOT) == 10
+    with engine.connect() as conn:
+        seqs = conn.scalars(select(Measurement.seq).order_by(Measurement.seq)).all()
+    assert seqs == list(range(1, 11))
+    assert _count(engine, Defect) == 10
