@@ -108,3 +108,27 @@ def test_centre_height_next_to_a_leaning_post_needs_and_gets_the_pose_correction
         uncorrected = (truth + 120.0) / np.cos(roll) - 120.0
         assert abs(uncorrected - truth) > 1.5
         assert r.value == pytest.approx(truth, abs=4.0)
+
+
+@pytest.mark.parametrize(
+    ("sensor", "kind"),
+    [("laser_v_dual", "plate_thickness"), ("laser_distance+imu", "centre_height")],
+)
+def test_a_failed_gauge_takes_no_readings_until_the_fault_ends(sensor, kind):
+    w = world(route=ROUTE)
+    _readings(w, 0.5, 4.0)
+    w.faults.gauge_failure(sensor, 10.0)
+    during = [r for r in _readings(w, 0.5, 9.8) if r.kind == kind]
+    after = [r for r in _readings(w, 0.5, 5.0) if r.kind == kind]
+    assert during == [] and after
+
+
+def test_a_coating_gauge_failure_refuses_and_aborts_readings():
+    w = world(route=ROUTE)
+    w.step(0.0, 0.2, measure_coating=True)
+    assert w.gauges.coating.busy
+    w.faults.gauge_failure("coating_gauge", 10.0)
+    w.step(0.0, 0.2)
+    assert not w.gauges.coating.busy and w.gauges.coating.aborted == 1
+    w.step(0.0, 0.2, measure_coating=True)
+    assert not w.gauges.coating.busy
