@@ -3,6 +3,8 @@
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from sim_robot.plant.forces import (
     aerodynamic_drag,
@@ -70,3 +72,19 @@ def test_impact_keeps_less_speed_for_a_higher_step():
     r = 0.0525
     assert 1.0 > impact_speed_ratio(0.002, r) > impact_speed_ratio(0.005, r) > 0.9
     assert impact_speed_ratio(0.0, r) == 1.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    G=st.floats(50.0, 1000.0),
+    alpha_deg=st.floats(0.0, 40.0),
+    l_N=st.floats(0.01, 0.3),
+    l_G=st.floats(0.01, 0.3),
+    l_H=st.floats(0.01, 0.3),
+)
+def test_contact_forces_are_in_equilibrium_for_any_geometry(G, alpha_deg, l_N, l_G, l_H):
+    a = math.radians(alpha_deg)
+    c = contact_forces(G, a, l_N, l_G, l_H)
+    assert c.N_L * math.cos(a) == pytest.approx(G)
+    assert pytest.approx(c.N_L * math.sin(a), rel=1e-9, abs=1e-9) == c.N_H - c.N_G
+    assert c.N_G * l_G + c.N_H * l_H == pytest.approx(c.N_L * l_N, rel=1e-9)
