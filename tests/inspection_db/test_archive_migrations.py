@@ -5,11 +5,12 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
-from sqlalchemy import Column, Integer, MetaData, Table, inspect
+from sqlalchemy import Column, Integer, MetaData, Table, Text, inspect
 
 from inspection_db import upgrade
 from inspection_db.models import Base
@@ -34,13 +35,24 @@ def test_the_migrated_schema_matches_the_models(empty_engine):
     assert _differences(empty_engine, Base.metadata) == []
 
 
-def test_the_comparison_sees_a_table_the_migrations_lack(empty_engine):
-    upgrade(empty_engine)
+def _drifted(add: Callable[[MetaData], None]) -> MetaData:
     drifted = MetaData()
     for table in Base.metadata.tables.values():
         table.to_metadata(drifted)
-    Table("post_photos", drifted, Column("id", Integer, primary_key=True))
+    add(drifted)
+    return drifted
+
+
+def test_the_comparison_sees_a_table_the_migrations_lack(empty_engine):
+    upgrade(empty_engine)
+    drifted = _drifted(lambda m: Table("post_photos", m, Column("id", Integer, primary_key=True)))
     assert [diff[0] for diff in _differences(empty_engine, drifted)] == ["add_table"]
+
+
+def test_the_comparison_sees_a_column_the_migrations_lack(empty_engine):
+    upgrade(empty_engine)
+    drifted = _drifted(lambda m: m.tables["measurements"].append_column(Column("note", Text)))
+    assert [diff[0] for diff in _differences(empty_engine, drifted)] == ["add_column"]
 
 
 def test_upgrading_an_archive_at_head_changes_nothing(empty_engine):
