@@ -1,0 +1,89 @@
+"""The closed loop behind the runtime: the gate drives the real motion stack on the plant."""
+
+import pytest
+
+from robot_api import UNITS, EventKind, Mode, MotionParams
+from sim_robot.closed_loop_core import ClosedLoopCore, control_config
+from sim_robot.motion_core import CoreRefusal, Gate
+from sim_robot.scenario import load_scenario
+
+
+@pytest.fixture
+def core():
+    core = ClosedLoopCore("demo")
+    core.begin("s-1", None, MotionParams(target_distance_m=0.0))
+    return core
+
+
+def run(core, gate, sim_s):
+    ticks = []
+    end = core.status().t_s + sim_s
+    while core.status().t_s < end:
+        ticks.append(core.step(gate))
+    return ticks
+
+
+def run_until_moving(core, speed_mps=0.3):
+    ticks = []
+    while core.status().speed_mps < speed_mps:
+        ticks.append(core.step(Gate.RUN))
+        assert core.status().t_s < 120, "the robot never moved"
+    return ticks
+
+
+def test_an_unknown_scenario_is_refused_by_name():
+    with pytest.raises(CoreRefusal, match=r"^scenario: "):
+        ClosedLoopCore("demo").begin("s-1", "no-such-scenario", None)
+
+
+def test_contract_params_override_the_scenarios_control_table():
+    config = control_config(load_scenario("demo"), MotionParams(horizon_steps=50, weight_q=2.0))
+    assert (config.mpc.N, config.mpc.Q) == (50, 2.0)
+
+
+def test_an_inconsistent_parameter_set_is_refused_with_the_stacks_reason():
+    params = MotionParams(speed_max_mps=0.2, end_speed_mps=0.5)
+    with pytest.raises(CoreRefusal, match=r"control\.mrac\.end_speed_mps"):
+        control_config(load_scenario("demo"), params)
+
+
+def test_motion_params_are_refused_during_a_session_but_the_rate_is_not(core):
+    with pytest.raises(CoreRefusal, match="weight_q: motion parameters change only between"):
+        core.set_params(MotionParams(weight_q=2.0))
+    core.set_params(MotionParams(telemetry_hz=20.0))
+
+
+def test_the_cut_gate_disables_torque_on_the_next_tick(core):
+    run_until_moving(core)
+    core.step(Gate.CUT)
+    status = core.status()
+    assert (status.mode, status.torque_enabled) == (Mode.ESTOP, False)
+    run(core, Gate.CUT, 1.0)
+    assert core.status().standstill
+
+
+def test_the_hold_gate_pauses_the_stack_and_run_resumes_it(core):
+    run_until_moving(core)
+    run(core, Gate.HOLD, 3.0)
+    assert core.status().mode is Mode.PAUSED
+    assert core.status().standstill
+    run_until_moving(core, speed_mps=0.1)
+    assert core.status().mode in (Mode.TRACKING, Mode.OBSTACLE_CROSSING)
+
+
+def test_records_are_contract_records_with_chainage_from_the_session_start(core):
+    ticks = run(core, Gate.RUN, 40.0)
+    records = [r for t in ticks for r in t.records]
+    assert {r.measurement for r in records} >= {"plate_thickness", "post_detected"}
+    assert all(r.unit == UNITS[r.measurement] and r.session_id == "s-1" for r in records)
+    assert 0.0 <= min(r.chainage_m for r in records) < max(r.chainage_m for r in records) < 100.0
+    posts = [r.post_number for r in records if r.measurement == "post_detected"]
+    assert posts == sorted(posts) and posts[0] >= 1
+
+
+def test_stack_events_become_contract_events_and_mode_changes_stay_with_the_runtime(core):
+    ticks = run(core, Gate.RUN, 40.0)
+    kinds = {e.event for t in ticks for e in t.events}
+    assert EventKind.CROSSING_RESULT in kinds
+    assert EventKind.MODE_CHANGED not in kinds
+    assert core.status().mode_cause is not None
