@@ -47,8 +47,11 @@ PAPER = {
 }
 
 
-def design_figures(params: RobotParams) -> dict[str, float]:
-    """Every figure of the check, in N (speeds in m/s), keyed as in the JSON."""
+def design_figures(params: RobotParams, step_m: float = STEP_M) -> dict[str, float]:
+    """Every figure of the check, in N (speeds in m/s), keyed as in the JSON.
+
+    ``step_m`` is the splice step whose critical speeds are reported (eq. 13).
+    """
     G, alpha = params.weight_n, params.alpha_rad
     f_HG, f_L = friction_bound(G, alpha, params.l_m, params.l_g_m, params.l_h_m, FRICTION_MU_BOUND)
     contact = params.contact()
@@ -66,7 +69,7 @@ def design_figures(params: RobotParams) -> dict[str, float]:
     }
     resist = figures["friction_max_N"] + figures["f_w_max_N"] + figures["f_s_max_N"]
     figures["margin_N"] = figures["F_M_rated_N"] - resist
-    crossing = critical_speeds(params, STEP_M)
+    crossing = critical_speeds(params, step_m)
     extra = {
         "N_L_N": contact.N_L,
         "N_G_N": contact.N_G,
@@ -78,7 +81,8 @@ def design_figures(params: RobotParams) -> dict[str, float]:
     return figures | extra
 
 
-def _table(params: RobotParams, figures: dict[str, float]) -> str:
+def _table(params: RobotParams, figures: dict[str, float], step_m: float) -> str:
+    step = f"{step_m * 1e3:g} mm step"
     rows = [
         ("driving force, peak 2·T_max/r", "eq. 7–8", "F_M_max_N", "266.67 N"),
         ("driving force, rated 2·T_r/r", "eq. 7–8", "F_M_rated_N", "114.29 N"),
@@ -90,8 +94,8 @@ def _table(params: RobotParams, figures: dict[str, float]) -> str:
         ("contact force N_G (roller)", "eq. 1–3", "N_G_N", "—"),
         ("contact force N_H (pulley)", "eq. 1–3", "N_H_N", "—"),
         ("curve load m v²/r0 (1 m/s, 400 m)", "eq. 12", "delta_F_curve_N", "minor"),
-        ("5 mm step: critical speed, full traction", "eq. 13", "v_crit_low_mps", "—"),
-        ("5 mm step: critical speed, no assist", "eq. 13", "v_crit_up_mps", "—"),
+        (f"{step}: critical speed, full traction", "eq. 13", "v_crit_low_mps", "—"),
+        (f"{step}: critical speed, no assist", "eq. 13", "v_crit_up_mps", "—"),
     ]
     lines = [
         f"Design check (paper section 2) for G = {params.weight_n:g} N, "
@@ -112,22 +116,27 @@ def _table(params: RobotParams, figures: dict[str, float]) -> str:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the six figures as JSON")
     parser.add_argument(
-        "--scenario", default=None, help="use this scenario's [robot] table (default: paper)"
+        "--scenario",
+        default=None,
+        help="use this scenario's [robot] table and largest splice step (default: the "
+        "robot's defaults and a 5 mm step)",
     )
 
 
 def main(args: argparse.Namespace) -> int:
-    params = RobotParams()
+    params, step_m = RobotParams(), STEP_M
     if args.scenario is not None:
         try:
-            params = load_scenario(args.scenario).world.robot
+            world = load_scenario(args.scenario).world
         except ScenarioError as exc:
             print(f"design-check: {exc}")
             return 2
-    figures = design_figures(params)
+        params = world.robot
+        step_m = world.route.guardrail.joint_step_mm[1] / 1e3
+    figures = design_figures(params, step_m)
     if args.json:
         keys = ("F_M_max_N", "F_M_rated_N", "f_w_max_N", "f_s_max_N", "friction_max_N")
         print(json.dumps({k: round(figures[k], 4) for k in (*keys, "margin_N")}))
     else:
-        print(_table(params, figures))
+        print(_table(params, figures, step_m))
     return 0 if figures["margin_N"] > 0 else 1
