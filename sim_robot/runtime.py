@@ -15,6 +15,7 @@ arrive, so an e-stop takes effect on the very next tick.
 from __future__ import annotations
 
 import concurrent.futures
+import logging
 import queue
 import threading
 from collections.abc import Callable
@@ -37,6 +38,7 @@ from sim_robot.clock import Clock
 from sim_robot.motion_core import CoreRefusal, CoreStatus, Gate, MotionCore
 from sim_robot.safety import (
     HEARTBEAT_LOST,
+    MOTION_CORE_ERROR,
     MOTOR_OVERCURRENT,
     UWB_LOST,
     HeartbeatWatchdog,
@@ -48,6 +50,7 @@ from sim_robot.stream_hub import StreamHub
 __all__ = ["RobotRuntime", "RuntimeLoop"]
 
 T = TypeVar("T")
+log = logging.getLogger("sim_robot.runtime")
 
 
 class RobotRuntime:
@@ -81,6 +84,8 @@ class RobotRuntime:
         self.holds: list[str] = []
         """Active safety holds, in the order they began."""
         self.ticks = 0
+        self.core_error: str | None = None
+        """Why the core's last step raised, while it stays failed."""
         self._status: CoreStatus = core.status()
         self._pending: list[tuple[datetime, Event | InspectionRecord]] = []
         self._mode = self.mode
@@ -293,9 +298,20 @@ class RobotRuntime:
 
     def tick(self) -> None:
         """One control tick: step the core within the gate, then run the watchdogs."""
-        out = self.core.step(self.gate)
+        try:
+            out = self.core.step(self.gate)
+            self._status = s = self.core.status()
+        except Exception as exc:  # a broken core must not take the robot API down with it
+            if self.core_error is None:
+                log.exception("motion core failed; torque cut")
+            self.core_error = repr(exc)[:300]
+            if self.fault is None:
+                self._latch_fault(MOTION_CORE_ERROR, error=self.core_error)
+            self._note_mode()
+            self._flush()
+            return
+        self.core_error = None
         self.ticks += 1
-        self._status = s = self.core.status()
         t = self.clock.utc_now()
         self._pending.extend((t, e) for e in out.events)
         self._pending.extend((t, r) for r in out.records)
@@ -316,7 +332,7 @@ class RobotRuntime:
         self._note_mode()
         self._flush()
 
-    def _latch_fault(self, cause: str) -> None:
+    def _latch_fault(self, cause: str, **data: object) -> None:
         """Cut torque and hold it cut until ``reset_estop`` at standstill."""
         self.fault = self._cause = cause
         if self.session_id is not None:
@@ -325,7 +341,7 @@ class RobotRuntime:
             EventKind.FAULT,
             f"{cause.replace('_', ' ')}: torque cut",
             severity="fault",
-            data={"cause": cause, "motor_current_a": self._status.motor_current_a},
+            data={"cause": cause, "motor_current_a": self._status.motor_current_a, **data},
         )
 
     def _end_session(self) -> None:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 __all__ = [
     "HEARTBEAT_LOST",
+    "MOTION_CORE_ERROR",
     "MOTOR_OVERCURRENT",
     "UWB_LOST",
     "HeartbeatWatchdog",
@@ -25,6 +26,7 @@ __all__ = [
 HEARTBEAT_LOST = "heartbeat_lost"
 UWB_LOST = "uwb_lost"
 MOTOR_OVERCURRENT = "motor_overcurrent"
+MOTION_CORE_ERROR = "motion_core_error"
 
 
 @dataclass(frozen=True, slots=True)

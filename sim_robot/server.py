@@ -13,6 +13,8 @@ import asyncio
 import hmac
 import json
 import logging
+import os
+import signal
 import uuid
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -103,12 +105,19 @@ class RobotNode:
             limits=limits,
             telemetry_hz=settings.telemetry_hz,
         )
-        loop = RuntimeLoop(runtime, on_error=lambda exc: log.exception("runtime loop died"))
+        loop = RuntimeLoop(runtime, on_error=_stop_the_process)
         return cls(settings, clock, outbox, hub, runtime, loop)
 
     @property
     def boot_id(self) -> str:
         return self.runtime.boot_id
+
+
+def _stop_the_process(exc: BaseException) -> None:
+    """The control loop died (its outbox failed, say): exit so a supervisor restarts us,
+    rather than answer commands nothing would carry out."""
+    log.critical("runtime loop died; shutting down", exc_info=exc)
+    os.kill(os.getpid(), signal.SIGTERM)
 
 
 class FaultRequest(BaseModel):

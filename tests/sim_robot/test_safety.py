@@ -96,6 +96,23 @@ def test_a_motor_fault_is_released_only_at_standstill_and_waits_for_resume(rig):
     assert rig.core.speed_mps == 0.0
 
 
+def test_a_core_that_raises_becomes_a_latched_fault_and_commands_still_get_acks(rig):
+    rig.send("heartbeat")
+    rig.core.broken = True
+    rig.run_for(0.3)
+    (fault,) = rig.events("fault")
+    assert fault["data"]["cause"] == "motion_core_error"
+    assert "ZeroDivisionError" in fault["data"]["error"]
+    assert rig.runtime.mode is Mode.FAULT
+    assert rig.send("resume").status == "refused"
+    rig.core.broken = False
+    rig.core.speed_mps = 0.0
+    rig.runtime.tick()
+    assert rig.send("reset_estop").status == "accepted"
+    rig.run_for(0.3)
+    assert rig.runtime.mode is Mode.PAUSED
+
+
 def test_heartbeat_watchdog_counts_real_seconds_since_the_last_beat():
     dog = HeartbeatWatchdog(timeout_s=1.0)
     assert not dog.expired(100.0), "unarmed before the first beat"

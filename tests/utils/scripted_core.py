@@ -24,6 +24,8 @@ class ScriptedCore:
     range_m: float | None = 29.15
     overcurrent: bool = False
     fault_cause: str | None = None
+    broken: bool = False
+    """While set, every step raises, as a core with a bug would."""
     refuse_scenarios: frozenset[str] = frozenset({"no-such-scenario"})
     gates: list[Gate] = field(default_factory=list)
     records_next_tick: list[InspectionRecord] = field(default_factory=list)
@@ -51,6 +53,8 @@ class ScriptedCore:
         raise CoreRefusal(f"fault: this core injects nothing, got {fault!r}")
 
     def step(self, gate: Gate) -> CoreTick:
+        if self.broken:
+            raise ZeroDivisionError("scripted core failure")
         self.gates.append(gate)
         if gate is Gate.RUN and self.session_id is not None:
             self.speed_mps = min(self.cruise_mps, self.speed_mps + self.accel_mps2 * self.tick_s)
