@@ -103,8 +103,10 @@ class PlantWorld:
         measure_coating: bool = False,
     ) -> None:
         """Advance the world by ``dt_s`` under one motion command."""
-        if not dt_s > 0.0:
-            raise ValueError(f"dt_s = {dt_s}, must be > 0")
+        if not dt_s > 0.0 or not math.isfinite(dt_s):
+            raise ValueError(f"dt_s = {dt_s}, must be finite and > 0")
+        if not math.isfinite(speed_mps):
+            raise ValueError(f"speed_mps = {speed_mps}, must be finite")
         if self.faults.consume("motor_overcurrent"):
             self.robot.overcurrent = True
         if measure_coating:

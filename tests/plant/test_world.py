@@ -43,6 +43,8 @@ def test_battery_drains_with_the_energy_drawn():
     assert t.battery_soc == pytest.approx(1.0 - t.energy_j / capacity_j)
 
 
-def test_step_rejects_a_non_positive_time_step():
-    with pytest.raises(ValueError, match=r"dt_s = 0\.0, must be > 0"):
+def test_step_rejects_a_non_positive_time_step_and_a_non_finite_speed():
+    with pytest.raises(ValueError, match=r"dt_s = 0\.0, must be finite and > 0"):
         world().step(0.5, 0.0)
+    with pytest.raises(ValueError, match=r"speed_mps = nan, must be finite"):
+        world().step(float("nan"), 0.2)
