@@ -74,6 +74,7 @@ ROBOT: dict[str, Range] = {
     "stribeck_speed_mps": (0.001, 1.0),
     "adhesion_mu": (0.05, 1.5),
     "slip_damping_n_per_mps": (10.0, 10_000.0),
+    "creep_at_adhesion": (0.0, 0.1),
     "drag_coefficient": (0.0, 2.0),
     "frontal_area_m2": (0.0, 2.0),
     "air_density_kgpm3": (0.5, 1.5),

@@ -313,7 +313,9 @@ class RobotDynamics:
             spin = (abs(F_motor / 2) - hub_cap) / p.slip_damping_n_per_mps
             self.wheel_speed_mps = v_new + math.copysign(spin, F_motor)
         else:
-            self.wheel_speed_mps = v_new
+            # Longitudinal creep of the tyre, growing with the traction it transmits.
+            creep = p.creep_at_adhesion * F_hub / hub_cap if hub_cap > 0.0 else 0.0
+            self.wheel_speed_mps = v_new * (1.0 + math.copysign(creep, v_new))
         self.wheel_travel_m += self.wheel_speed_mps * dt
         self._protect(T, dt)
         self._book_electrical(T, wheel, dt)

@@ -41,6 +41,8 @@ class RobotParams:
     stribeck_speed_mps: float = 0.03
     adhesion_mu: float = 0.35
     """Tyre-on-galvanised-plate adhesion: the most traction one hub can transmit."""
+    creep_at_adhesion: float = 0.005
+    """Tyre creep (wheel vs body speed, relative) at full adhesion; linear below it."""
     slip_damping_n_per_mps: float = 200.0
     """Beyond adhesion a hub spins: 1 m/s of spin per this much excess hub force."""
     drag_coefficient: float = 0.6

@@ -188,3 +188,14 @@ def test_a_five_mm_step_stalls_at_a_third_of_the_joint_speed():
     trace = _drive(robot, 0.1, 5.0)
     assert robot.axle_positions()[0] < joint_m
     assert trace[-1][3]  # stalled
+
+
+def test_wheel_creep_grows_with_traction_so_uphill_odometry_over_reads_more():
+    ratios = {}
+    for grade in (0.0, 0.05):
+        robot = robot_on(rail(length_m=60.0, grade=grade), 5.0)
+        _drive(robot, 0.5, 5.0)
+        s0, w0 = robot.chainage_m, robot.wheel_travel_m
+        _drive(robot, 0.5, 20.0)
+        ratios[grade] = (robot.wheel_travel_m - w0) / (robot.chainage_m - s0)
+    assert 1.0 < ratios[0.0] < ratios[0.05] < 1.0 + robot.p.creep_at_adhesion
