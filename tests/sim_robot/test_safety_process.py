@@ -5,6 +5,8 @@ import httpx
 from tests.utils.robot_client import RobotClient
 from tests.utils.robot_process import RobotProcess
 
+FOLLOW = {"target_distance_m": 0.0}
+"""Follow the leader side by side: the robot moves at once instead of letting it lead."""
 STILL_MPS = 0.02
 """Measured (noisy) wheel speed that counts as standing still."""
 
@@ -30,7 +32,7 @@ def inject(robot, fault, duration_s):
 
 def start_moving(client, stream):
     """Start a session and beat until the robot moves (it waits for the leader to lead)."""
-    client.command("start_session", session_id="s-1")
+    client.command("start_session", session_id="s-1", params=FOLLOW)
     while stream.telemetry_where(lambda p: True).payload.speed_mps < 0.1:
         client.command("heartbeat")
 
@@ -74,7 +76,7 @@ def test_motor_overcurrent_cuts_torque_with_a_fault_event(tmp_path):
     with RobotProcess(tmp_path, speed=10.0) as robot:
         client = RobotClient(robot.url, robot.token)
         with client.stream() as stream:
-            client.command("start_session", session_id="s-oc")
+            client.command("start_session", session_id="s-oc", params=FOLLOW)
             stream.telemetry_where(lambda p: p.speed_mps > 0.1)
             inject(robot, "overcurrent", 0.5)
             cut = stream.telemetry_where(lambda p: p.mode == "fault")

@@ -6,6 +6,8 @@ import pytest
 from tests.utils.robot_client import RobotClient
 from tests.utils.robot_process import RobotProcess
 
+FOLLOW = {"target_distance_m": 0.0}
+"""Follow the leader side by side: the robot moves at once instead of letting it lead."""
 STILL_MPS = 0.02
 """Measured (noisy) wheel speed that counts as standing still."""
 
@@ -34,7 +36,7 @@ def post_records(envelopes):
 
 def test_session_streams_inspection_records_numbered_without_gaps(robot):
     with RobotClient(robot.url, robot.token) as client, client.stream() as stream:
-        ack = client.command("start_session", session_id="s-1")
+        ack = client.command("start_session", session_id="s-1", params=FOLLOW)
         assert ack.status == "accepted"
         got = stream.collect(lambda es: len(post_records(es)) >= 2, timeout_s=20)
     posts = post_records(got)
@@ -46,7 +48,7 @@ def test_session_streams_inspection_records_numbered_without_gaps(robot):
 
 def test_estop_over_the_wire_cuts_motion_and_latches(robot):
     with RobotClient(robot.url, robot.token) as client, client.stream() as stream:
-        client.command("start_session", session_id="s-2")
+        client.command("start_session", session_id="s-2", params=FOLLOW)
         stream.telemetry_where(lambda p: p.speed_mps > 0.1)
         assert client.command("estop").status == "accepted"
         frame = stream.telemetry_where(lambda p: p.mode == "estop" and abs(p.speed_mps) < STILL_MPS)
@@ -64,7 +66,7 @@ def set_clock(robot, **body):
 
 def test_reset_estop_is_refused_until_the_robot_stands_still(robot):
     with RobotClient(robot.url, robot.token) as client, client.stream() as stream:
-        client.command("start_session", session_id="s-3", params={"target_distance_m": 0.0})
+        client.command("start_session", session_id="s-3", params=FOLLOW)
         stream.telemetry_where(lambda p: p.speed_mps > 0.2)
         assert set_clock(robot, paused=True) == {"speed": 20.0, "paused": True}
         client.command("estop")
