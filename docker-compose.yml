@@ -30,7 +30,7 @@ services:
       robot: {condition: service_started}
     environment:
       GUARDRAIL_ENV: production
-      GUARDRAIL_DATABASE_URL: postgresql+psycopg://postgres@postgres:5432/guardrail
+      GUARDRAIL_ARCHIVE_URL: postgresql+psycopg://postgres@postgres:5432/guardrail
       GUARDRAIL_OPERATOR_TOKEN: ${OPERATOR_TOKEN:?set OPERATOR_TOKEN}
       GUARDRAIL_ROBOTS: '[{"robot_id": "R1", "url": "http://robot:8100", "token": "${ROBOT_TOKEN}"}]'
       GUARDRAIL_VISER_HOST: 0.0.0.0

@@ -32,7 +32,7 @@ def _migrate(args: argparse.Namespace) -> int:
     from backend.archive import Archive
     from backend.settings import get_settings
 
-    url = args.database_url or get_settings().database_url
+    url = args.archive_url or get_settings().archive_url
 
     async def run() -> None:
         archive = await Archive.open(url)
@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--log-level", default="INFO")
     serve.set_defaults(handler=_serve)
     migrate = sub.add_parser("migrate", help="bring the archive's schema to the newest version")
-    migrate.add_argument("--database-url", help="default: GUARDRAIL_DATABASE_URL")
+    migrate.add_argument("--archive-url", help="default: GUARDRAIL_ARCHIVE_URL")
     migrate.set_defaults(handler=_migrate)
     return parser
 

@@ -30,7 +30,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        archive = await Archive.open(settings.database_url)
+        archive = await Archive.open(settings.archive_url)
         hub = LiveHub()
         fleet = Fleet(settings, archive, hub)
         scene = _start_scene(settings, hub)

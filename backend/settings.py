@@ -29,7 +29,8 @@ class Settings(BaseSettings):
     env: Literal["development", "test", "production"] = "development"
     host: str = "127.0.0.1"
     port: Annotated[int, Field(ge=0, le=65535)] = 8000
-    database_url: str = f"sqlite:///{ROOT / 'var' / 'guardrail.sqlite'}"
+    archive_url: str = f"sqlite:///{ROOT / 'var' / 'guardrail.sqlite'}"
+    """The archive: sqlite:///path, or postgresql+psycopg://user@host/db (GUARDRAIL_ARCHIVE_URL)."""
     robots: list[RobotEndpoint] = Field(default_factory=list)
     """JSON list in GUARDRAIL_ROBOTS: [{"robot_id": .., "url": .., "token": ..}]."""
     operator_token: SecretStr

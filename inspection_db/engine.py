@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from sqlalchemy import Engine, create_engine, event
@@ -53,6 +54,8 @@ def make_engine(
                 f"got {parsed.drivername!r}"
             )
         return create_engine(parsed, echo=echo, pool_pre_ping=True)
+    if parsed.database and parsed.database != ":memory:":
+        Path(parsed.database).parent.mkdir(parents=True, exist_ok=True)  # a fresh machine's var/
     engine = create_engine(parsed, echo=echo)
     _tune_sqlite(engine, chosen)
     return engine

@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     env = os.environ | {
         "GUARDRAIL_ROBOTS": json.dumps(robots),
         "GUARDRAIL_OPERATOR_TOKEN": operator_token,
-        "GUARDRAIL_DATABASE_URL": f"sqlite:///{args.data_dir / 'archive.sqlite'}",
+        "GUARDRAIL_ARCHIVE_URL": f"sqlite:///{args.data_dir / 'archive.sqlite'}",
         "GUARDRAIL_PORT": str(args.port),
         "GUARDRAIL_VISER_PORT": str(args.viser_port),
     }

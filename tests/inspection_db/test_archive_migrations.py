@@ -12,7 +12,7 @@ from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import Column, Integer, MetaData, Table, Text, inspect
 
-from inspection_db import upgrade
+from inspection_db import make_engine, upgrade
 from inspection_db.models import Base
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -88,3 +88,13 @@ def test_the_command_line_url_argument_wins_over_the_environment(archive_url, em
     )
     assert completed.returncode == 0, completed.stderr
     assert "measurements" in inspect(empty_engine).get_table_names()
+
+
+def test_sqlite_archive_in_a_folder_that_does_not_exist_yet_is_created(tmp_path):
+    path = tmp_path / "new" / "dir" / "archive.sqlite"
+    engine = make_engine(f"sqlite:///{path}")
+    try:
+        upgrade(engine)
+    finally:
+        engine.dispose()
+    assert path.exists()

@@ -52,7 +52,7 @@ class BackendProcess:
             "GUARDRAIL_PORT": str(self.port),
             "GUARDRAIL_ROBOTS": json.dumps(robots),
             "GUARDRAIL_OPERATOR_TOKEN": operator_token,
-            "GUARDRAIL_DATABASE_URL": self.database_url,
+            "GUARDRAIL_ARCHIVE_URL": self.database_url,
             "GUARDRAIL_VISER_ENABLED": "true" if viser_port else "false",
             "GUARDRAIL_VISER_PORT": str(viser_port or 0),
             **(extra_env or {}),
