@@ -12,9 +12,10 @@ plus the other hub's traction. Too slow, and it stops in the corner, the FOC loo
 winds up to peak torque, the climbing hub spins in place, and the overcurrent
 protection cuts torque after ``overcurrent_trip_s``.
 
-Adaptive stepping: ``fine_step_s`` when an axle is near or on a step, else
-``coarse_step_s``. Semi-implicit Euler; every force's work is booked at the
-sub-step's mean speed, so the energy books close to rounding.
+Adaptive stepping: ``fine_step_s`` while an axle is on a step's arc, coarse steps
+shortened to land just short of an edge, ``coarse_step_s`` elsewhere.
+Semi-implicit Euler; every force's work is booked at the sub-step's mean speed,
+so the energy books close to rounding.
 """
 
 from __future__ import annotations
@@ -238,19 +239,7 @@ class RobotDynamics:
         )
         wheel = cmd * p.stall_slip_ratio if self.stalled else self.wheel_speed_mps
         hub_cap = p.adhesion_mu * N_hub
-        if enabled and not self.overcurrent:
-            err = cmd - wheel
-            T = (self._kp * err + self._integral_n) * r
-            saturated = abs(T) > self._t_max
-            if saturated:
-                T = math.copysign(self._t_max, T)
-            # Anti-windup at the driver's torque limit (a spinning hub already shows
-            # in the measured hub speed, so it needs none).
-            if not saturated or err * T < 0:
-                self._integral_n += self._ki * err * dt
-        else:
-            T = 0.0
-            self._integral_n = 0.0
+        T = self._foc_torque(cmd, wheel, enabled, dt)
         F_motor = T / r
         F_hub = max(-hub_cap, min(hub_cap, F_motor / 2))
         F_drive = F_hub * ((0.0 if climbing_f else 1.0) + (0.0 if climbing_r else 1.0))
@@ -264,9 +253,12 @@ class RobotDynamics:
         F_fric = mu * N_total
         F_brake = p.brake_force_n if brake else 0.0
         if v == 0.0:
-            hold = F_fric + F_brake
             if F_applied > 0.0 and (corner_f or corner_r) and F_step == 0.0:
-                hold += G_axle * step_climb_slope(x0_f if corner_f else x0_r, r)
+                # Pressed into the corner: the edge pushes back, up to G_L tan(theta0).
+                edge = G_axle * step_climb_slope(x0_f if corner_f else x0_r, r)
+                F_step = min(edge, F_applied)
+                F_applied -= F_step
+            hold = F_fric + F_brake
             if abs(F_applied) <= hold:
                 v_new = 0.0
             else:
@@ -275,22 +267,8 @@ class RobotDynamics:
             v_new = v + (F_applied - math.copysign(F_fric + F_brake, v)) / m * dt
             if v_new * v < 0.0:
                 v_new = 0.0
-        v_mid = 0.5 * (v + v_new)
+        self._book_work(v, v_new, dt, (F_drive, F_drag, F_grade, F_step, F_fric, F_brake))
         books = self.energy
-        books.drive_j += F_drive * v_mid * dt
-        books.drag_j += F_drag * v_mid * dt
-        books.grade_j += F_grade * v_mid * dt
-        books.step_j += F_step * v_mid * dt
-        ke_change = 0.5 * m * (v_new * v_new - v * v)
-        if v != 0.0 and (v_new == 0.0 or v == 0.0):
-            # Stopped (or started) in this sub-step: friction and brake take the rest.
-            dissipated = F_applied * v_mid * dt - ke_change
-            share = F_brake / (F_fric + F_brake) if F_brake else 0.0
-            books.brake_j += dissipated * share
-            books.friction_j += dissipated * (1.0 - share)
-        else:
-            books.friction_j += F_fric * abs(v_mid) * dt
-            books.brake_j += F_brake * abs(v_mid) * dt
 
         s_new = s + v_new * dt
         for axle in (front, rear):
@@ -307,18 +285,57 @@ class RobotDynamics:
         a = min(1.0, dt / p.imu_filter_tau_s)
         self.accel_lp_mps2 += a * (self.accel_mps2 - self.accel_lp_mps2)
         self.chainage_m, self.speed_mps = s_new, v_new
-        if self.stalled:
-            self.wheel_speed_mps = wheel
-        elif abs(F_motor / 2) > hub_cap:
-            spin = (abs(F_motor / 2) - hub_cap) / p.slip_damping_n_per_mps
-            self.wheel_speed_mps = v_new + math.copysign(spin, F_motor)
-        else:
-            # Longitudinal creep of the tyre, growing with the traction it transmits.
-            creep = p.creep_at_adhesion * F_hub / hub_cap if hub_cap > 0.0 else 0.0
-            self.wheel_speed_mps = v_new * (1.0 + math.copysign(creep, v_new))
+        self.wheel_speed_mps = wheel if self.stalled else self._hub_speed(v_new, F_motor, hub_cap)
         self.wheel_travel_m += self.wheel_speed_mps * dt
         self._protect(T, dt)
         self._book_electrical(T, wheel, dt)
+
+    def _foc_torque(self, cmd: float, wheel: float, enabled: bool, dt: float) -> float:
+        """Total hub torque from the FOC speed loop (PI on the hubs' measured speed).
+
+        Saturated at ±2 T_peak, the driver's stated limit; the integrator stops winding
+        only there (a spinning hub already shows in the measured hub speed).
+        """
+        if not enabled or self.overcurrent:
+            self._integral_n = 0.0
+            return 0.0
+        err = cmd - wheel
+        T = (self._kp * err + self._integral_n) * self.p.wheel_radius_m
+        saturated = abs(T) > self._t_max
+        if saturated:
+            T = math.copysign(self._t_max, T)
+        if not saturated or err * T < 0:
+            self._integral_n += self._ki * err * dt
+        return T
+
+    def _hub_speed(self, v: float, F_motor: float, hub_cap: float) -> float:
+        """Hub surface speed: spin beyond adhesion, else creep growing with traction."""
+        p = self.p
+        F_hub = F_motor / 2
+        if abs(F_hub) > hub_cap:
+            spin = (abs(F_hub) - hub_cap) / p.slip_damping_n_per_mps
+            return v + math.copysign(spin, F_hub)
+        creep = p.creep_at_adhesion * F_hub / hub_cap if hub_cap > 0.0 else 0.0
+        return v + creep * abs(v)
+
+    def _book_work(self, v: float, v_new: float, dt: float, forces: tuple) -> None:
+        """Book each force's work at the sub-step's mean speed (closes exactly)."""
+        F_drive, F_drag, F_grade, F_step, F_fric, F_brake = forces
+        books, v_mid = self.energy, 0.5 * (v + v_new)
+        books.drive_j += F_drive * v_mid * dt
+        books.drag_j += F_drag * v_mid * dt
+        books.grade_j += F_grade * v_mid * dt
+        books.step_j += F_step * v_mid * dt
+        if v != 0.0 and v_new == 0.0:
+            # Stopped in this sub-step: friction and brake took what was left.
+            applied = F_drive - F_drag - F_grade - F_step
+            dissipated = applied * v_mid * dt - 0.5 * self.p.mass_kg * (v_new**2 - v * v)
+            share = F_brake / (F_fric + F_brake) if F_brake else 0.0
+            books.brake_j += dissipated * share
+            books.friction_j += dissipated * (1.0 - share)
+        else:
+            books.friction_j += F_fric * abs(v_mid) * dt
+            books.brake_j += F_brake * abs(v_mid) * dt
 
     def _edge_contact(
         self, axle_old: float, axle_new: float, v: float, s_new: float, F_drive: float

@@ -162,6 +162,7 @@ def test_after_a_stall_backing_off_and_approaching_faster_crosses():
     route = rail(step_mm=5.0)
     robot, joint_m = robot_before_joint(route)
     robot.start_at_speed(0.05)
+    kinetic_start = robot.kinetic_energy_j
     _drive(robot, 0.05, 12.0)
     assert robot.overcurrent
     robot.step(0.0, False, False, 0.2)  # the drivers re-arm with torque disabled
@@ -169,6 +170,8 @@ def test_after_a_stall_backing_off_and_approaching_faster_crosses():
     _drive(robot, -0.2, 2.0)
     _drive(robot, 0.35, 4.0)
     assert robot.axle_positions()[1] > joint_m
+    gained = robot.kinetic_energy_j - kinetic_start
+    assert robot.energy.residual(gained) == pytest.approx(0.0, abs=1e-9)
 
 
 @pytest.mark.parametrize("step_mm", [1.0, 3.0, 5.0])
