@@ -8,6 +8,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+import pytest
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import Column, Integer, MetaData, Table, Text, inspect
@@ -72,8 +73,9 @@ def _alembic(args: list[str], cwd: Path, url: str) -> subprocess.CompletedProces
     )
 
 
-def test_alembic_upgrade_head_builds_an_empty_archive(archive_url, empty_engine):
-    completed = _alembic(["upgrade", "head"], ROOT / "inspection_db", archive_url)
+@pytest.mark.parametrize("where", ["inspection_db", "."], ids=["package dir", "repo root"])
+def test_alembic_upgrade_head_builds_an_empty_archive(where, archive_url, empty_engine):
+    completed = _alembic(["upgrade", "head"], ROOT / where, archive_url)
     assert completed.returncode == 0, completed.stderr
     assert "measurements" in inspect(empty_engine).get_table_names()
     assert _differences(empty_engine, Base.metadata) == []
