@@ -145,3 +145,11 @@ export interface EventRow {
   message: string;
   data: Record<string, unknown>;
 }
+
+/** One bucket of the archived 1 Hz telemetry track: min and max of each field. */
+export interface TelemetryBucket {
+  start: string;
+  samples: number;
+  minimum: Record<string, number | null>;
+  maximum: Record<string, number | null>;
+}

@@ -102,6 +102,7 @@ def test_archive_tab_lists_the_session_and_its_measurements(page, backend):
     response = httpx.get(backend.url + csv.get_attribute("href").lstrip("."))
     assert response.status_code == 200
     assert response.headers["content-type"].startswith("text/csv")
+    expect(page.locator("#archive-track")).to_be_visible()
     expect(page.locator("#archive-posts table")).to_be_visible()
     expect(page.locator("#archive-defects table")).to_be_visible()
 

@@ -8,43 +8,15 @@ import {
   type MeasurementRow,
   type PostRow,
   type SessionSummary,
+  type TelemetryBucket,
 } from "../backend-types";
-import { MeasurementKindValues } from "../contract.gen";
+import { MeasurementKindValues, type RouteRef } from "../contract.gen";
 import { h } from "../dom";
 import { formatChainage, formatNumber, humanise, odometryOf, parseChainage, routeChainage } from "../format";
-import type { RouteRef } from "../contract.gen";
+import { failure, heightRange, scroll, table, verdictCell } from "./archive-parts";
+import { bucketSecondsFor, drawTrack } from "./track";
 
 const BY_KEY = "guardrail.engineerName";
-
-function table(headers: string[], rows: HTMLElement[], empty: string): HTMLElement {
-  return h(
-    "table",
-    { class: "grid" },
-    h("thead", {}, h("tr", {}, ...headers.map((t) => h("th", {}, t)))),
-    h(
-      "tbody",
-      {},
-      ...(rows.length ? rows : [h("tr", { class: "empty" }, h("td", { colspan: headers.length }, empty))]),
-    ),
-  );
-}
-
-function scroll(el: HTMLElement): HTMLElement {
-  return h("div", { class: "scroll" }, el);
-}
-
-function failure(err: unknown): HTMLElement {
-  return h("p", { class: "error" }, err instanceof ApiError ? err.message : String(err));
-}
-
-function heightRange(lo: number | null, hi: number | null): string {
-  if (lo == null || hi == null) return formatNumber(lo ?? hi, 0);
-  return Math.round(lo) === Math.round(hi) ? lo.toFixed(0) : `${lo.toFixed(0)}–${hi.toFixed(0)}`;
-}
-
-function verdictCell(v: string | null | undefined): HTMLElement {
-  return h("td", { class: `verdict verdict-${v ?? "none"}` }, v ?? "—");
-}
 
 export class ArchiveView {
   private selected: string | null = null;
@@ -132,7 +104,9 @@ export class ArchiveView {
     const posts = h("div", { id: "archive-posts" });
     const defects = h("div", { id: "archive-defects" });
     const events = h("div", { id: "archive-events" });
+    const track = h("canvas", { id: "archive-track", class: "track" });
     this.detailBox.replaceChildren(
+      h("section", { class: "panel" }, h("h2", {}, "Track — control distance and speed (min–max per bucket)"), track),
       h("section", { class: "panel" }, h("h2", {}, "Measurements — ", h("span", { class: "target" }, sessionId)), measurements),
       h("div", { class: "two-col" },
         h("section", { class: "panel" }, h("h2", {}, "Per post"), posts),
@@ -141,6 +115,7 @@ export class ArchiveView {
       h("section", { class: "panel" }, h("h2", {}, "Events"), events),
     );
     this.buildMeasurements(sessionId, measurements);
+    void this.loadTrack(sessionId, track);
     void this.loadPosts(sessionId, posts);
     void this.loadDefects(sessionId, defects);
     void this.loadEvents(sessionId, events);
@@ -231,6 +206,21 @@ export class ArchiveView {
       more,
     );
     void load(false);
+  }
+
+  private async loadTrack(sessionId: string, canvas: HTMLCanvasElement): Promise<void> {
+    const summary = this.summaries.get(sessionId);
+    const startMs = summary ? Date.parse(summary.started_at) : Date.now();
+    const endMs = summary?.ended_at ? Date.parse(summary.ended_at) : Date.now();
+    const bucketS = bucketSecondsFor(endMs - startMs);
+    try {
+      const res = await api.get<{ data: TelemetryBucket[] }>(
+        `/api/sessions/${encodeURIComponent(sessionId)}/telemetry${query({ bucket_s: bucketS })}`,
+      );
+      drawTrack(canvas, res.data, startMs, bucketS);
+    } catch (err) {
+      canvas.replaceWith(failure(err));
+    }
   }
 
   private async loadPosts(sessionId: string, box: HTMLElement): Promise<void> {
@@ -333,3 +323,4 @@ export class ArchiveView {
     }
   }
 }
+
