@@ -24,8 +24,11 @@ NOTES = """\
 `ack_*` time `POST /v1/commands` (heartbeats, one at a time on a kept-alive
 connection) from the client's send to the ack's arrival, against a real
 `python -m sim_robot serve` process running the closed loop at ×1 with
-telemetry at 50 Hz to a connected stream. Each ack is persisted in the outbox
-(SQLite, `synchronous=FULL`) before it is sent, so the figure includes an fsync.
+telemetry at 50 Hz to a connected stream. Each ack is remembered in the outbox
+(for idempotency) before it is sent, through a `synchronous=NORMAL` connection:
+it survives a crash of the process without waiting for an fsync (before that
+change the tail was set by fsync, p99 ≈ 60 ms at load 5; and before
+`TCP_NODELAY` every ack took 40 ms of Nagle/delayed-ACK).
 `estop_ticks` counts control ticks from the moment the runtime takes the e-stop
 until the motion stack's command has torque disabled (1 = the next tick);
 `estop_to_standstill_s` is the simulated time from the e-stop to standstill from

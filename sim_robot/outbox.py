@@ -7,9 +7,16 @@ file also remembers the acks of the last :data:`ACK_MEMORY` commands, so a
 command repeated after a restart still gets its first answer and no second
 effect.
 
-SQLite in WAL mode with ``synchronous=FULL``: a write that returned is on disk.
-One connection, guarded by a lock, is shared by the control thread (writes)
-and the server (replay, acks).
+SQLite in WAL mode. Envelopes are written with ``synchronous=FULL``: a write
+that returned is on disk, power cut or not. Writes whose loss in a power cut is
+harmless go through a second connection with ``synchronous=NORMAL`` (they
+survive any crash of the process, ``kill -9`` included, but a power cut may
+undo the last few) so that neither a command's ack nor the console's stream
+ack waits for an fsync: the deletion of acked envelopes (undone, they are
+replayed and the console drops them as doubles) and the remembered command
+acks (forgotten, a retried command runs again on a robot that rebooted and has
+no session left to confuse). Both connections, guarded by one lock, are shared
+by the control thread and the server.
 """
 
 from __future__ import annotations
@@ -76,12 +83,9 @@ class Outbox:
         self._lock = threading.Lock()
         self._owner = self._claim(self.path)
         try:
-            self._db = sqlite3.connect(
-                self.path, isolation_level=None, check_same_thread=False, timeout=5.0
-            )
-            self._db.execute("PRAGMA journal_mode=WAL")
-            self._db.execute("PRAGMA synchronous=FULL")
+            self._db = self._connect("FULL")
             self._db.executescript(_SCHEMA)
+            self._relaxed = self._connect("NORMAL")
         except sqlite3.Error as exc:
             raise OutboxError(f"outbox {self.path}: {exc}") from exc
         self.boot_id: str | None = None
@@ -102,8 +106,15 @@ class Outbox:
             raise OutboxError(f"outbox {path} is in use by another process") from exc
         return fd
 
+    def _connect(self, synchronous: str) -> sqlite3.Connection:
+        db = sqlite3.connect(self.path, isolation_level=None, check_same_thread=False, timeout=5.0)
+        db.execute("PRAGMA journal_mode=WAL")
+        db.execute(f"PRAGMA synchronous={synchronous}")
+        return db
+
     def close(self) -> None:
         with self._lock:
+            self._relaxed.close()
             self._db.close()
             os.close(self._owner)
 
@@ -180,7 +191,7 @@ class Outbox:
         Returns how many envelopes were removed. An unknown boot removes nothing.
         """
         with self._lock:
-            cur = self._db.execute(
+            cur = self._relaxed.execute(
                 "DELETE FROM envelopes WHERE seq <= ? AND boot_ord = "
                 "(SELECT ord FROM boots WHERE boot_id = ?)",
                 (seq, boot_id),
@@ -192,7 +203,7 @@ class Outbox:
     def recall_ack(self, command_id: str) -> Ack | None:
         """The ack first given to ``command_id``, if it is among the remembered ones."""
         with self._lock:
-            row = self._db.execute(
+            row = self._relaxed.execute(
                 "SELECT ack FROM command_acks WHERE command_id = ?", (command_id,)
             ).fetchone()
         return Ack.model_validate_json(row[0]) if row else None
@@ -200,13 +211,13 @@ class Outbox:
     def remember_ack(self, ack: Ack) -> None:
         """Keep ``ack`` for its command id; drop the oldest beyond :data:`ACK_MEMORY`."""
         with self._lock:
-            self._db.execute("BEGIN IMMEDIATE")
-            self._db.execute(
+            self._relaxed.execute("BEGIN IMMEDIATE")
+            self._relaxed.execute(
                 "INSERT OR IGNORE INTO command_acks (command_id, ack) VALUES (?, ?)",
                 (ack.command_id, ack.model_dump_json()),
             )
-            self._db.execute(
+            self._relaxed.execute(
                 "DELETE FROM command_acks WHERE ord <= (SELECT MAX(ord) FROM command_acks) - ?",
                 (ACK_MEMORY,),
             )
-            self._db.execute("COMMIT")
+            self._relaxed.execute("COMMIT")
