@@ -3,8 +3,9 @@
 A scenario names its seed, its default run length, the world (route, robot,
 leader, wind, sensors, defects, stepping) and a raw ``[control]`` table for the
 motion stack, which validates that table itself. Every number is checked against
-its allowed range (:mod:`sim_robot.scenario_ranges`); a bad file raises :class:`ScenarioError` naming the table, the
-key and the range, and nothing is built from it.
+its allowed range (:mod:`sim_robot.scenario_ranges`); a bad file raises
+:class:`ScenarioError` naming the table, the key and the range, and nothing is built
+from it.
 """
 
 from __future__ import annotations
