@@ -1,9 +1,0 @@
-"""Put the repository root on ``sys.path`` so ``tests.utils`` imports (until pytest's
-``pythonpath`` setting does it for the whole tree)."""
-
-import sys
-from pathlib import Path
-
-_ROOT = str(Path(__file__).resolve().parents[2])
-if _ROOT not in sys.path:
-    sys.path.insert(0, _ROOT)
