@@ -1,6 +1,6 @@
-"""Browser-test fixtures: a real simulated robot, the real backend, Debian's Chromium.
+"""Browser-test fixtures: real simulated robots, the real backend, Debian's Chromium.
 
-One stack (robot + backend + Viser) and one browser serve the whole module, so
+One stack (two robots + backend + Viser) and one browser serve the whole module, so
 the suite stays well under its time budget; each test opens its own page.
 The dashboard must be built (``cd frontend && npm ci && npm run build``); a
 build older than its sources is rebuilt here, since testing a stale bundle
@@ -51,16 +51,19 @@ def dashboard_build() -> Path:
 
 
 @pytest.fixture(scope="module")
-def robot(tmp_path_factory):
-    workdir = tmp_path_factory.mktemp("robot")
-    with RobotProcess(workdir, robot_id="sim-1", speed=4.0) as process:
-        yield process
+def robots(tmp_path_factory):
+    """Two simulated robots on one console: sim-1 inspects, sim-2 stands by."""
+    workdir = tmp_path_factory.mktemp("robots")
+    first = RobotProcess(workdir, robot_id="sim-1", speed=4.0)
+    second = RobotProcess(workdir, robot_id="sim-2", speed=4.0)
+    with first, second:
+        yield first, second
 
 
 @pytest.fixture(scope="module")
-def backend(tmp_path_factory, robot, dashboard_build):
+def backend(tmp_path_factory, robots, dashboard_build):
     workdir = tmp_path_factory.mktemp("backend")
-    robots = [{"robot_id": robot.robot_id, "url": robot.url, "token": robot.token}]
+    robots = [{"robot_id": r.robot_id, "url": r.url, "token": r.token} for r in robots]
     extra = {"GUARDRAIL_FRONTEND_DIST": str(dashboard_build)}
     with BackendProcess(workdir, robots=robots, viser_port=free_port(), extra_env=extra) as proc:
         yield proc

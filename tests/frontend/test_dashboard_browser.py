@@ -1,7 +1,8 @@
-"""The dashboard in Debian's Chromium against the real backend and a simulated robot.
+"""The dashboard in Debian's Chromium against the real backend and simulated robots.
 
-The tests share one robot, so they run in the order a shift does: watch the
-idle robot, start a session, hit E-STOP, get a refusal, reset, read the archive.
+The tests share one console with two robots (sim-1 inspects, sim-2 stands by),
+so they run in the order a shift does: watch the idle robot, start a session,
+hit E-STOP, get a refusal, reset, read the archive.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from playwright.sync_api import expect
 pytestmark = pytest.mark.browser
 
 CARD = "article.robot-card[data-robot='sim-1']"
+OTHER = "article.robot-card[data-robot='sim-2']"
 
 
 def field(page, name: str):
@@ -24,6 +26,11 @@ def field(page, name: str):
 
 def latest_ack(page):
     return page.locator("#command-acks .ack").first
+
+
+def session_of(backend, robot_id: str = "sim-1") -> str:
+    robots = httpx.get(f"{backend.url}/api/robots").json()
+    return next(r["session_id"] for r in robots if r["robot_id"] == robot_id)
 
 
 def test_dashboard_shows_the_robot_connected_with_live_telemetry(page):
@@ -47,15 +54,25 @@ def test_start_session_is_accepted_and_the_robot_moves(page, backend):
     expect(chainage).to_have_text(re.compile(r"^G30 K12\+0\d\d\.\d$"))
     first = chainage.text_content()
     expect(chainage).not_to_have_text(first, timeout=10_000)
-    session_id = httpx.get(f"{backend.url}/api/robots").json()[0]["session_id"]
+    session_id = session_of(backend)
     expect(field(page, "session")).to_have_text(session_id)
 
 
-def test_estop_reaches_the_robot_and_is_latched(page, robot):
+def test_selecting_a_robot_card_retargets_the_commands(page):
+    expect(page.locator("#command-target")).to_have_text("→ sim-1")
+    page.click(OTHER)
+    expect(page.locator("#command-target")).to_have_text("→ sim-2")
+    page.click("button[data-command=pause]")
+    expect(latest_ack(page)).to_have_text("sim-2 pause: refused — no session is active")
+
+
+def test_estop_reaches_every_robot_and_is_latched(page):
     page.click("#estop")
-    expect(latest_ack(page)).to_have_attribute("data-ack", "accepted")
-    expect(latest_ack(page)).to_contain_text("sim-1 estop: accepted")
+    acks = page.locator("#command-acks .ack[data-ack='accepted']")
+    expect(acks.filter(has_text="sim-1 estop: accepted")).to_have_count(1)
+    expect(acks.filter(has_text="sim-2 estop: accepted")).to_have_count(1)
     expect(page.locator(f"{CARD} .latch")).to_be_visible()
+    expect(page.locator(f"{OTHER} .latch")).to_be_visible()
     expect(field(page, "mode")).to_have_text("estop")
     expect(page.locator("#events li[data-event='estop']").first).to_be_visible()
 
@@ -88,7 +105,7 @@ def test_without_the_operator_token_a_command_says_why_it_was_not_sent(page):
 
 
 def test_archive_tab_lists_the_session_and_its_measurements(page, backend):
-    session_id = httpx.get(f"{backend.url}/api/robots").json()[0]["session_id"]
+    session_id = session_of(backend)
     page.click("[data-tab=archive]")
     expect(page.locator("[data-pane=live]")).to_be_hidden()
     row = page.locator(f"#archive-sessions tr[data-session='{session_id}']")
@@ -132,7 +149,7 @@ def wait_for_open_defect(backend, session_id: str, timeout_s: float = 30.0) -> d
 
 
 def test_engineer_acknowledges_a_defect_by_name(page, backend):
-    session_id = httpx.get(f"{backend.url}/api/robots").json()[0]["session_id"]
+    session_id = session_of(backend)
     defect = wait_for_open_defect(backend, session_id)
     page.click("[data-tab=archive]")
     page.locator(f"#archive-sessions tr[data-session='{session_id}']").click()
