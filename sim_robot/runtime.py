@@ -7,20 +7,13 @@ the :class:`~sim_robot.motion_core.MotionCore` move only as far as they allow.
 Events and records go to the outbox through the stream hub before anyone sees
 them; telemetry is live only.
 
-:class:`RuntimeLoop` runs it on a thread: control ticks paced by the clock,
-telemetry at its own rate, and commands executed between ticks the moment they
-arrive, so an e-stop takes effect on the very next tick.
+:class:`~sim_robot.runtime_loop.RuntimeLoop` runs it on a thread.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
 import logging
-import queue
-import threading
-from collections.abc import Callable
 from datetime import datetime
-from typing import TypeVar
 
 from robot_api import (
     Ack,
@@ -47,9 +40,8 @@ from sim_robot.safety import (
 )
 from sim_robot.stream_hub import StreamHub
 
-__all__ = ["RobotRuntime", "RuntimeLoop"]
+__all__ = ["RobotRuntime"]
 
-T = TypeVar("T")
 log = logging.getLogger("sim_robot.runtime")
 
 
@@ -404,69 +396,3 @@ class RobotRuntime:
         if self._pending:
             self.hub.publish_durable(self._pending)
             self._pending = []
-
-
-class RuntimeLoop:
-    """Runs a :class:`RobotRuntime` on its own thread, paced by the runtime's clock."""
-
-    def __init__(self, runtime: RobotRuntime, on_error: Callable[[BaseException], None]) -> None:
-        self.runtime = runtime
-        self._on_error = on_error
-        self._inbox: queue.SimpleQueue = queue.SimpleQueue()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="robot-runtime", daemon=True)
-
-    def start(self) -> None:
-        self._thread.start()
-
-    def stop(self, timeout_s: float = 5.0) -> None:
-        self._stop.set()
-        self._inbox.put(None)
-        self._thread.join(timeout_s)
-
-    def call(self, fn: Callable[[RobotRuntime], T]) -> concurrent.futures.Future[T]:
-        """Run ``fn(runtime)`` on the control thread before the next tick."""
-        future: concurrent.futures.Future[T] = concurrent.futures.Future()
-        self._inbox.put((fn, future))
-        return future
-
-    def _run(self) -> None:
-        rt, clock = self.runtime, self.runtime.clock
-        next_tick_s = clock.sim_s() + rt.core.tick_s
-        next_frame_s = clock.link_s()
-        try:
-            while not self._stop.is_set():
-                tick_in = clock.wall_delay_s(next_tick_s)
-                frame_in = max(0.0, next_frame_s - clock.link_s())
-                timeout = frame_in if tick_in is None else min(tick_in, frame_in)
-                try:
-                    item = (
-                        self._inbox.get(timeout=timeout)
-                        if timeout > 0
-                        else self._inbox.get_nowait()
-                    )
-                except queue.Empty:
-                    item = None
-                if item is not None:
-                    self._execute(*item)
-                    continue
-                if clock.wall_delay_s(next_tick_s) == 0.0:
-                    rt.tick()
-                    next_tick_s += rt.core.tick_s
-                now = clock.link_s()
-                if now >= next_frame_s:
-                    rt.hub.publish_live(rt.telemetry().model_dump_json())
-                    next_frame_s = max(next_frame_s + 1.0 / rt.telemetry_hz, now)
-        except BaseException as exc:  # the loop must never die silently
-            self._on_error(exc)
-            raise
-
-    def _execute(
-        self, fn: Callable[[RobotRuntime], T], future: concurrent.futures.Future[T]
-    ) -> None:
-        if not future.set_running_or_notify_cancel():
-            return
-        try:
-            future.set_result(fn(self.runtime))
-        except Exception as exc:
-            future.set_exception(exc)

@@ -19,7 +19,7 @@ import uuid
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_args
 
 from fastapi import Depends, FastAPI, Request, WebSocket
 from fastapi.exceptions import RequestValidationError
@@ -33,6 +33,7 @@ from robot_api import (
     CLOSE_TOO_LARGE,
     CLOSE_UNAUTHORIZED,
     PATH_PREFIX,
+    CommandType,
     ErrorBody,
     RobotInfo,
     StreamAck,
@@ -41,7 +42,8 @@ from robot_api import (
 from sim_robot.clock import ClockError, ScaledClock
 from sim_robot.motion_core import CoreRefusal, MotionCore
 from sim_robot.outbox import Outbox
-from sim_robot.runtime import RobotRuntime, RuntimeLoop
+from sim_robot.runtime import RobotRuntime
+from sim_robot.runtime_loop import RuntimeLoop
 from sim_robot.safety import SafetyLimits
 from sim_robot.settings import RobotSettings
 from sim_robot.stream_hub import CLOSED, StreamHub, Subscriber
@@ -149,16 +151,7 @@ def _describe(exc: ValidationError) -> str:
     return "; ".join(parts)
 
 
-_COMMAND_TAGS = {
-    "start_session",
-    "pause",
-    "resume",
-    "stop",
-    "estop",
-    "reset_estop",
-    "set_params",
-    "heartbeat",
-}
+_COMMAND_TAGS = frozenset(get_args(CommandType))
 
 
 def _token_ok(settings: RobotSettings, presented: str | None) -> bool:
