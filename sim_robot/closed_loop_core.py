@@ -23,7 +23,7 @@ from sim_robot.control.config import ControlConfig, ControlConfigError
 from sim_robot.control.events import ControlEvent
 from sim_robot.motion_core import CoreRefusal, CoreStatus, CoreTick, Gate
 from sim_robot.plant import InspectionReading
-from sim_robot.scenario import Scenario, ScenarioError, load_scenario
+from sim_robot.scenario import Scenario, ScenarioError, list_scenarios, load_scenario
 
 __all__ = ["FAULTS", "PARAM_KEYS", "ClosedLoopCore"]
 
@@ -89,6 +89,11 @@ class ClosedLoopCore:
         return self._loop.robot.route.start_chainage_m
 
     def begin(self, session_id: str, scenario: str | None, params: MotionParams | None) -> None:
+        if scenario is not None and scenario not in list_scenarios():
+            # Only shipped names from the network: a path would let a console read files.
+            raise CoreRefusal(
+                f"scenario: expected one of {', '.join(list_scenarios())}, got {scenario!r}"
+            )
         try:
             chosen = self._default if scenario is None else load_scenario(scenario)
         except ScenarioError as exc:

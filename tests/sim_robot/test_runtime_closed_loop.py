@@ -31,9 +31,10 @@ def run_until_moving(core, speed_mps=0.3):
     return ticks
 
 
-def test_an_unknown_scenario_is_refused_by_name():
-    with pytest.raises(CoreRefusal, match=r"^scenario: "):
-        ClosedLoopCore("demo").begin("s-1", "no-such-scenario", None)
+@pytest.mark.parametrize("name", ["no-such-scenario", "/etc/hostname", "../scenarios/demo.toml"])
+def test_a_session_may_name_only_a_shipped_scenario(name):
+    with pytest.raises(CoreRefusal, match=r"^scenario: expected one of .*demo.*paper"):
+        ClosedLoopCore("demo").begin("s-1", name, None)
 
 
 def test_contract_params_override_the_scenarios_control_table():
