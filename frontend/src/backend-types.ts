@@ -1,6 +1,6 @@
 // Shapes of the backend's HTTP and live API (see docs/dashboard.md and the lead's
 // BACKEND_API notes). Robot payloads come from the generated contract types.
-import type { Ack, Event, InspectionRecord, RouteRef, Telemetry } from "./contract.gen";
+import type { Ack, Event, InspectionRecord, MotionParams, RouteRef, Telemetry } from "./contract.gen";
 
 export type Verdict = "ok" | "warning" | "fail";
 
@@ -38,9 +38,11 @@ export type CommandBody =
       scenario?: string;
       standard_profile: "cn" | "us";
       route?: RouteRef;
+      params?: MotionParams;
     }
   | { type: "pause" | "resume" | "stop" | "reset_estop" }
-  | { type: "estop"; reason: string };
+  | { type: "estop"; reason: string }
+  | { type: "set_params"; params: MotionParams };
 
 export interface CommandReply {
   ack: Ack;

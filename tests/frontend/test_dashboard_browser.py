@@ -96,6 +96,20 @@ def test_reset_estop_releases_the_latch_and_resume_tracks_again(page):
     expect(field(page, "mode")).not_to_have_text(re.compile("estop|paused"))
 
 
+def test_motion_parameters_are_checked_by_the_backend_and_the_robot(page):
+    page.click("details.tuning summary")
+    page.fill("input[name=speed_max_mps]", "9")
+    page.click("button[data-command=set_params]")
+    # Above 5 km/h: the backend's validation names the field, nothing reaches the robot.
+    expect(latest_ack(page)).to_have_attribute("data-ack", "error")
+    expect(latest_ack(page)).to_contain_text("422: params.speed_max_mps")
+    # In range, but the robot only retunes between sessions, and says so.
+    page.fill("input[name=speed_max_mps]", "1.2")
+    page.click("button[data-command=set_params]")
+    expect(latest_ack(page)).to_have_attribute("data-ack", "refused")
+    expect(latest_ack(page)).to_contain_text("between sessions")
+
+
 def test_without_the_operator_token_a_command_says_why_it_was_not_sent(page):
     page.click("#logout")
     expect(page.locator("#login-status")).to_contain_text("read-only")

@@ -2,6 +2,7 @@
 // Every button shows the robot's ack: accepted, or refused with its reason.
 import { api, ApiError } from "../api";
 import type { CommandBody } from "../backend-types";
+import type { MotionParams } from "../contract.gen";
 import { h } from "../dom";
 import { parseChainage } from "../format";
 import { rememberRoute } from "../session-routes";
@@ -67,6 +68,16 @@ export function buildCommandPanel(container: HTMLElement): void {
     h("option", { value: "us" }, "USA (us)"),
   );
 
+  const target_m = h("input", { name: "target_distance_m", type: "number", step: "any", placeholder: "25", style: "width:6em" });
+  const vmax = h("input", { name: "speed_max_mps", type: "number", step: "any", placeholder: "1.0", style: "width:6em" });
+  /** The motion parameters filled in, or null when none is. */
+  const params = (): MotionParams | null => {
+    const out: MotionParams = {};
+    if (target_m.value.trim()) out.target_distance_m = Number(target_m.value);
+    if (vmax.value.trim()) out.speed_max_mps = Number(vmax.value);
+    return Object.keys(out).length ? out : null;
+  };
+
   const target = () => store.selected;
   const run = (body: () => CommandBody) => () => {
     const robotId = target();
@@ -100,6 +111,7 @@ export function buildCommandPanel(container: HTMLElement): void {
             start_chainage_m: parseChainage(start.value),
             length_m: positive(length.value, "length"),
           },
+          ...(params() ? { params: params()! } : {}),
         }))();
       },
     },
@@ -115,9 +127,33 @@ export function buildCommandPanel(container: HTMLElement): void {
   const button = (type: "pause" | "resume" | "stop" | "reset_estop", text: string) =>
     h("button", { type: "button", "data-command": type, onclick: run(() => ({ type })) }, text);
 
+  const tuning = h(
+    "details",
+    { class: "tuning" },
+    h("summary", {}, "Motion parameters — sent with Start, or applied between sessions"),
+    h(
+      "form",
+      {
+        class: "start-form",
+        onsubmit: (e: Event) => {
+          e.preventDefault();
+          run(() => {
+            const given = params();
+            if (!given) throw new RangeError("set at least one motion parameter");
+            return { type: "set_params", params: given };
+          })();
+        },
+      },
+      field("Target distance m", target_m),
+      field("Max speed m/s", vmax),
+      h("button", { type: "submit", "data-command": "set_params" }, "Apply"),
+    ),
+  );
+
   container.replaceChildren(
     h("h2", {}, "Commands ", h("span", { class: "target", id: "command-target" }, "")),
     form,
+    tuning,
     h(
       "div",
       { class: "button-row" },
