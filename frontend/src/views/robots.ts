@@ -84,6 +84,7 @@ function update(card: HTMLElement, robot: RobotStatus, rerender: () => void): vo
   set(card, "chainage", route ? `${route.highway} ${stake}` : stake);
   set(card, "speed", `${formatNumber(t.speed_mps, 2)} / ${formatNumber(t.speed_cmd_mps, 2, "m/s")}`);
   set(card, "range", t.range_m == null ? "LOST" : formatNumber(t.range_m, 1, "m"));
+  card.querySelector<HTMLElement>('[data-field="range"]')!.classList.toggle("alert", t.range_m == null);
   const err =
     t.control_distance_m == null ? "" : ` (${formatSigned(t.control_distance_m - t.control_distance_target_m)})`;
   set(
