@@ -84,3 +84,9 @@ def test_a_frame_over_64_kib_closes_1009(robot):
             while True:
                 stream.recv()
     assert closed.value.rcvd.code == CLOSE_TOO_LARGE
+
+
+def test_an_unknown_path_is_404_with_an_error_body(robot):
+    response = robot.client.http.get("/v1/no-such-endpoint")
+    assert response.status_code == 404
+    assert error_of(response).error == "not_found"
