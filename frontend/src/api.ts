@@ -26,6 +26,12 @@ function detailText(detail: unknown): string {
   return JSON.stringify(detail);
 }
 
+/**
+ * Every request gives up after this long. A browser opens only a few connections
+ * per host; hung requests must not hold them, or an E-STOP would queue behind them.
+ */
+export const REQUEST_TIMEOUT_MS = 8000;
+
 async function request<T>(method: string, path: string, body?: unknown): Promise<T> {
   const headers: Record<string, string> = { Accept: "application/json" };
   if (body !== undefined) headers["Content-Type"] = "application/json";
@@ -37,9 +43,14 @@ async function request<T>(method: string, path: string, body?: unknown): Promise
       method,
       headers,
       body: body === undefined ? undefined : JSON.stringify(body),
+      signal: AbortSignal.timeout(REQUEST_TIMEOUT_MS),
     });
   } catch (err) {
-    throw new ApiError(0, `backend unreachable: ${(err as Error).message}`);
+    const e = err as Error;
+    if (e.name === "TimeoutError") {
+      throw new ApiError(0, `no answer from the backend in ${REQUEST_TIMEOUT_MS / 1000} s`);
+    }
+    throw new ApiError(0, `backend unreachable: ${e.message}`);
   }
   const text = await response.text();
   let parsed: unknown = null;
