@@ -113,6 +113,17 @@ def test_a_core_that_raises_becomes_a_latched_fault_and_commands_still_get_acks(
     assert rig.runtime.mode is Mode.PAUSED
 
 
+def test_a_fault_of_the_motion_stack_is_latched_with_its_cause(rig):
+    rig.send("heartbeat")
+    rig.core.fault_cause = "crossing_failed"
+    rig.run_for(0.1)
+    rig.core.fault_cause = None
+    rig.run_for(0.5)
+    assert rig.runtime.telemetry().payload.hold_cause == "crossing_failed"
+    assert rig.core.gates[-1] is Gate.CUT
+    assert [e["data"]["cause"] for e in rig.events("fault")] == ["crossing_failed"]
+
+
 def test_heartbeat_watchdog_counts_real_seconds_since_the_last_beat():
     dog = HeartbeatWatchdog(timeout_s=1.0)
     assert not dog.expired(100.0), "unarmed before the first beat"
