@@ -7,7 +7,7 @@ import { store } from "./state";
 import { liveUrl } from "./urls";
 import { ArchiveView } from "./views/archive";
 import { buildCommandPanel, buildEstop, renderCommandTarget } from "./views/commands";
-import { renderEvents, renderReadings } from "./views/logs";
+import { OPEN_SESSION, renderEvents, renderReadings } from "./views/logs";
 import { renderPlot } from "./views/plot";
 import { renderRobots } from "./views/robots";
 import { mountScene } from "./views/scene";
@@ -49,19 +49,28 @@ function setupLogin(): void {
   paint(getToken());
 }
 
+function showTab(name: string): void {
+  for (const t of document.querySelectorAll<HTMLElement>("[data-tab]")) {
+    t.setAttribute("aria-selected", String(t.dataset.tab === name));
+  }
+  for (const p of document.querySelectorAll<HTMLElement>("[data-pane]")) {
+    p.hidden = p.dataset.pane !== name;
+  }
+}
+
 function setupTabs(archive: ArchiveView): void {
   for (const tab of document.querySelectorAll<HTMLButtonElement>("[data-tab]")) {
     tab.addEventListener("click", () => {
-      const name = tab.dataset.tab!;
-      for (const t of document.querySelectorAll<HTMLElement>("[data-tab]")) {
-        t.setAttribute("aria-selected", String(t === tab));
-      }
-      for (const p of document.querySelectorAll<HTMLElement>("[data-pane]")) {
-        p.hidden = p.dataset.pane !== name;
-      }
-      if (name === "archive") void archive.loadSessions();
+      showTab(tab.dataset.tab!);
+      if (tab.dataset.tab === "archive") void archive.loadSessions();
     });
   }
+  // "open in archive" links of the live view (e.g. on a session's end event).
+  window.addEventListener(OPEN_SESSION, (e) => {
+    const sessionId = (e as CustomEvent<string>).detail;
+    showTab("archive");
+    void archive.loadSessions().then(() => archive.openSession(sessionId));
+  });
 }
 
 function main(): void {

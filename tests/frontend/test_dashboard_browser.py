@@ -179,6 +179,20 @@ def test_engineer_acknowledges_a_defect_by_name(page, backend):
     )
 
 
+def test_stopping_the_session_ends_it_with_a_link_to_its_archive_report(page, backend):
+    session_id = session_of(backend)
+    page.click("button[data-command=stop]")
+    expect(latest_ack(page)).to_have_text("sim-1 stop: accepted")
+    ended = page.locator("#events li[data-event='session_ended']").first
+    expect(ended).to_be_visible(timeout=20_000)
+    ended.locator(f"button[data-open-session='{session_id}']").click()
+    expect(page.locator("[data-pane=archive]")).to_be_visible()
+    row = page.locator(f"#archive-sessions tr.selected[data-session='{session_id}']")
+    expect(row).to_be_visible()
+    expect(row).not_to_contain_text("running")
+    expect(page.locator("#archive-measurements table")).to_be_visible()
+
+
 def test_link_state_shows_a_lost_backend_and_reconnects_by_itself(page, backend):
     # Last in the module: it restarts the shared backend.
     expect(page.locator("#link-state")).to_have_text("live")

@@ -6,6 +6,22 @@ import { routeOf } from "../session-routes";
 import { store } from "../state";
 
 const SHOWN = 80;
+/** Window event asking the archive tab to open a session (detail: session id). */
+export const OPEN_SESSION = "guardrail:open-session";
+
+function archiveLink(sessionId: string | null): HTMLElement | null {
+  if (!sessionId) return null;
+  return h(
+    "button",
+    {
+      type: "button",
+      class: "link",
+      "data-open-session": sessionId,
+      onclick: () => window.dispatchEvent(new CustomEvent(OPEN_SESSION, { detail: sessionId })),
+    },
+    "open in archive ↗",
+  );
+}
 let eventsDrawn: unknown = null;
 let recordsDrawn: unknown = null;
 
@@ -22,7 +38,12 @@ export function renderEvents(list: HTMLElement): void {
         h("span", { class: "sev" }, e.data.severity ?? "info"),
         h("span", { class: "who" }, e.robot_id),
         h("span", { class: "what" }, humanise(e.data.event)),
-        h("span", { class: "msg" }, e.data.message || describe(e.data.data)),
+        h(
+          "span",
+          { class: "msg" },
+          e.data.message || describe(e.data.data),
+          e.data.event === "session_ended" ? archiveLink(e.data.session_id) : null,
+        ),
       ),
     ),
   );
