@@ -327,6 +327,7 @@ class RobotRuntime:
     def _latch_fault(self, cause: str, **data: object) -> None:
         """Cut torque and hold it cut until ``reset_estop`` at standstill."""
         self.fault = self._cause = cause
+        log.error("fault: torque cut", extra={"cause": cause, "session_id": self.session_id})
         if self.session_id is not None:
             self.paused = True
         self._event(
@@ -350,6 +351,7 @@ class RobotRuntime:
             return
         self.holds.append(cause)
         self._cause = cause
+        log.warning("safety hold", extra={"cause": cause, "session_id": self.session_id})
         self._event(
             EventKind.SAFETY_HOLD, message, severity="alarm", data={"cause": cause, "active": True}
         )

@@ -243,6 +243,17 @@ def create_app(node: RobotNode) -> FastAPI:
             raise ApiError(422, "invalid_command", _describe(exc)) from exc
         future = node.loop.call(lambda rt: rt.handle(command))
         ack = await asyncio.wait_for(asyncio.wrap_future(future), ACK_TIMEOUT_S)
+        log.log(
+            logging.DEBUG if ack.type == "heartbeat" else logging.INFO,
+            "command",
+            extra={
+                "command_id": ack.command_id,
+                "type": ack.type,
+                "status": ack.status,
+                "reason": ack.reason,
+                "duplicate": ack.duplicate,
+            },
+        )
         return JSONResponse(ack.model_dump(mode="json"))
 
     @app.post(f"{PATH_PREFIX}/sim/faults", dependencies=[Auth])
