@@ -32,7 +32,12 @@ change the tail was set by fsync, p99 ≈ 60 ms at load 5; and before
 `estop_ticks` counts control ticks from the moment the runtime takes the e-stop
 until the motion stack's command has torque disabled (1 = the next tick);
 `estop_to_standstill_s` is the simulated time from the e-stop to standstill from
-tracking speed. Target: `ack_p99_ms` ≤ 20, `estop_ticks` = 1. The load averages say how
+tracking speed. Target: `ack_p99_ms` ≤ 20, `estop_ticks` = 1.
+`info_*` time `GET /v1/info`, interleaved with the commands, which the server
+answers without the control thread: the ratio `ack_p99_over_info_p99` tells
+the command path's own share of the tail (a ratio near 1: the tail comes from
+CPU scheduling on the shared machine and the GIL the server shares with the
+control thread, not from queueing behind control ticks). The load averages say how
 busy the shared 2-core machine was; the tail grows with the load."""
 
 _TOKEN = "bench-robot-latency-token"
@@ -79,13 +84,16 @@ def _ack_latency() -> dict:
                 start = {"type": "start_session", "command_id": "b-start", "session_id": "b-1"}
                 http.post("/v1/commands", json={**start, "params": {"target_distance_m": 0.0}})
                 time.sleep(1.0)
-                samples = []
+                samples, baseline = [], []
                 for i in range(_COMMANDS):
                     body = {"type": "heartbeat", "command_id": f"b-hb-{i}"}
                     t0 = time.perf_counter()
                     response = http.post("/v1/commands", json=body)
                     samples.append((time.perf_counter() - t0) * 1e3)
                     assert response.json()["status"] == "accepted", response.text
+                    t0 = time.perf_counter()
+                    http.get("/v1/info").raise_for_status()
+                    baseline.append((time.perf_counter() - t0) * 1e3)
                 t0 = time.perf_counter()
                 http.post("/v1/commands", json={"type": "estop", "command_id": "b-estop"})
                 estop_ms = (time.perf_counter() - t0) * 1e3
@@ -95,10 +103,16 @@ def _ack_latency() -> dict:
             proc.terminate()
             proc.wait(10)
     samples.sort()
+    baseline.sort()
+    p99 = samples[int(0.99 * (len(samples) - 1))]
+    info_p99 = baseline[int(0.99 * (len(baseline) - 1))]
     return {
         "ack_p50_ms": statistics.median(samples),
-        "ack_p99_ms": samples[int(0.99 * (len(samples) - 1))],
+        "ack_p99_ms": p99,
         "ack_max_ms": samples[-1],
+        "info_p50_ms": statistics.median(baseline),
+        "info_p99_ms": info_p99,
+        "ack_p99_over_info_p99": p99 / info_p99,
         "estop_ack_ms": estop_ms,
         "commands": len(samples),
         "telemetry_hz_seen": counts.get("telemetry", 0) / max(counts.get("elapsed_s", 1.0), 1e-9),
