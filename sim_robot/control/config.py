@@ -125,6 +125,7 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "supervisor.inspect_every_n_posts": (0, 10000),
 }
 _DEFAULT_BOUNDS = (-1e9, 1e9)
+_CHOICES: dict[str, tuple[str, ...]] = {"observer.compensation": ("exact", "linearised")}
 
 FLAT_KEYS: dict[str, tuple[str, str]] = {
     "N": ("mpc", "N"),
@@ -182,6 +183,9 @@ class ControlConfig:
             if not isinstance(table, Mapping):
                 raise ControlConfigError(f"control.{name}: expected a table, got {table!r}")
             sections[name] = _section(name, kind, table)
+        if "target_m" not in raw.get("observer", {}):
+            target = sections["mpc"].target_control_distance_m
+            sections["observer"] = dataclasses.replace(sections["observer"], target_m=target)
         config = cls(**sections)
         config._check_consistency()
         return config
@@ -208,6 +212,13 @@ def _section(name: str, kind: type, table: Mapping[str, Any]) -> Any:
 
 
 def _checked(where: str, value: Any, default: Any) -> Any:
+    if isinstance(default, str):
+        choices = _CHOICES[where.removeprefix("control.")]
+        if value not in choices:
+            raise ControlConfigError(
+                f"{where}: expected one of {', '.join(choices)}, got {value!r}"
+            )
+        return value
     if isinstance(default, bool):
         if not isinstance(value, bool):
             raise ControlConfigError(f"{where}: expected true or false, got {value!r}")

@@ -205,7 +205,7 @@ class MotionStack:
             self._raise_fault(f"invalid_measurement:{invalid}")
             return self._finish(self._safe_command())
         self._estimate(m, dt)
-        if m.overcurrent and self.supervisor.allowed("fault") and self.mode is not Mode.FAULT:
+        if m.overcurrent and self.mode is not Mode.CROSSING:
             self._raise_fault("overcurrent")
         mode = self.mode
         if m.post_detected:
@@ -325,6 +325,8 @@ class MotionStack:
                 return self._safe_command(dt, m)
             self._plan_u, self._next_plan_t = max(m.wheel_speed_mps, 0.0), -math.inf
             return MotionCommand(min(max(out.speed_mps, 0.0), self.config.mpc.v_max))
+        if m.overcurrent:  # a stall tripped the driver: cut torque once to reset it
+            return MotionCommand(0.0, torque_enabled=False, brake=True)
         return MotionCommand(out.speed_mps, brake=out.brake)
 
     def _finish_crossing(self, outcome: str, m: Measurements) -> None:

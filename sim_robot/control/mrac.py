@@ -2,28 +2,35 @@
 
 A crossing is a small sequence of phases, one control step each ``dt``:
 
-``approach``  the reference model (eq. 18, first order) takes the speed to the joint
-              speed; the adaptive law runs at a *low* rate (the paper: "higher
-              acceleration and lower adaptive rate" before the joint). Waits for the
-              acceleration jump of the front axle meeting the splice step.
-``hold``      after the jump, the command is frozen for ``hold_steps`` (vibration).
-``accelerate`` the reference model goes to the end speed; the adaptive law at its *high*
-              rate. After ``settle_steps`` the attempt is judged: success when the
-              measured speed ≥ ``success_ratio`` × end speed.
-``brake`` / ``backoff``  a failed attempt brakes to standstill, backs off a run-up
-              distance, and approaches again a little faster (a retry).
-``alarm``     after ``max_failures`` failed attempts: brake and hold; the supervisor
-              raises the alarm.
+``approach``   the reference model (eq. 18, first order) takes the speed to the joint
+               speed, never commanding less (the joint speed is what carries the robot over
+               the step on inertia); the adaptive law runs at a *low* rate (the paper:
+               "higher acceleration and lower adaptive rate" before the joint). It waits for
+               the acceleration jump of the front axle meeting the splice step; without one
+               within ``no_joint_distance_m`` the step was too small to matter and the
+               crossing ends ("no_jump").
+``hold``       after the jump the command is frozen for ``hold_steps`` (vibration).
+``accelerate`` the reference model goes to the end speed with the adaptive law at its
+               *high* rate; once the reference has settled the attempt is judged: success
+               when the measured speed ≥ ``success_ratio`` × end speed.
+``brake``      a failed attempt brakes to standstill. If both axles are already past the
+               joint it then accelerates again ("brake and revert to obstacle crossing");
+               if the robot stalled on the step it first backs off (``backoff``) and
+               approaches again a little faster. Either is a retry.
+``alarm``      after ``max_failures`` failed attempts: brake and hold; the supervisor
+               raises the alarm.
 
-Adaptive law (eq. 19–20, normalised gradient, MIT rule on J_m = ½e²)::
+Adjustable system and adaptive law (eq. 18–20, normalised gradient on J_m = ½e²)::
 
-    e(k)   = y_r(k) − y_a(k)                       y_a: measured speed
-    m(k+1) = m(k) + Γ e(k) s / (μ + s²) + Δy_r(k) / g
+    m(k)   = y_r(k+1) + θ(k)                       the set-point: reference + adaptation
+    e(k)   = y_r(k) − y_a(k)                       y_a: measured (filtered) speed
+    θ(k+1) = θ(k) + Γ e(k) s / (μ + s²),  |θ| ≤ θ_max
 
-with s = ∂y_a/∂m = A_r the adjustable system's sensitivity (eq. 18's second line,
-y_a(k+1) = A_x y_a(k) + A_r m(k)), g = A_r / (1 − A_x) its static gain, and Γ clamped to
-[0, Γ_max]. The feed-forward Δy_r/g makes m follow the reference's shape; the gradient
-term removes what the model gets wrong (plant gain, slip, the step's drag).
+with s = ∂y_a/∂m = A_r the adjustable system's one-step sensitivity
+(y_a(k+1) = A_x y_a(k) + A_r m(k), the FOC speed loop as first order) and Γ ∈ [0, Γ_max].
+The FOC loop already has unit static gain, so the reference itself is the feed-forward;
+θ learns what the model gets wrong (the plant's gain, slip, the step's drag). For a plant
+gain k it converges to θ = y_r (1/k − 1), so θ_max bounds the gains it can absorb.
 """
 
 from __future__ import annotations
@@ -46,25 +53,36 @@ class MracConfig:
     earlier once the reference model is within 5 % of the end speed."""
     cycle_steps: int = 1000
     """The control cycle: an attempt without a jump ends after this many steps."""
-    no_joint_distance_m: float = 0.8
-    """Travel after the post without an acceleration jump: there is no joint here."""
+    no_joint_distance_m: float = 1.0
+    """Travel after the post signal without an acceleration jump after which the crossing
+    ends: post-detector lead (0.6 m) + wheelbase (0.3 m) + margin."""
     success_ratio: float = 0.6
     max_failures: int = 3
-    tau_ref_s: float = 0.4
+    tau_ref_s: float = 0.25
     """Reference model time constant: A_model = exp(−dt/τ), B_model = 1 − A_model."""
     tau_plant_s: float = 0.15
     """Adjustable-system model (the FOC speed loop as first order)."""
     plant_gain: float = 1.0
-    gamma_approach: float = 0.05
-    gamma_accelerate: float = 0.3
-    gamma_max: float = 0.5
+    gamma_approach: float = 0.01
+    gamma_accelerate: float = 0.03
+    gamma_max: float = 0.05
+    """Bound on Γ: with the normalisation the loop gain per step is ≈ Γ·k_plant/k_model."""
+    theta_max_mps: float = 0.5
+    """Bound on the adaptive offset θ."""
+    wheelbase_m: float = 0.3
+    """Front to rear axle: after this much travel past the jump both axles are over."""
     mu: float = 1e-3
-    jump_threshold_mps2: float = 1.5
-    """|a − ā| beyond this is the acceleration jump of the front axle at the step."""
+    jump_threshold_mps2: float = 0.8
+    """|a − ā| beyond this is the acceleration jump of the front axle at the step; the
+    detector is armed once the reference is within 10 % of the joint speed, so the
+    approach's own deceleration is not mistaken for it."""
+    speed_filter: float = 0.3
+    """EMA weight of the wheel speed in e (the climbing hub's slip spikes it)."""
     stall_speed_mps: float = 0.03
     stall_steps: int = 25
     brake_decel_mps2: float = 1.0
-    backoff_m: float = 0.3
+    backoff_clearance_m: float = 0.2
+    """Backing off after a stall goes this far behind the point of the jump."""
     backoff_speed_mps: float = 0.15
     retry_speed_step_mps: float = 0.05
     v_max: float = 1.0
@@ -92,7 +110,7 @@ class CrossingOutput:
     notes: list[tuple[str, dict]] = field(default_factory=list)
     """(event kind, fields) to emit: acceleration_jump, attempt_failed, …"""
     outcome: str | None = None
-    """Set on the last step: "crossed", "no_joint" or "failed"."""
+    """Set on the last step: "crossed", "no_jump" or "failed"."""
 
 
 class MracCrossing:
@@ -116,11 +134,13 @@ class MracCrossing:
         self.k = 0
         self.y_r = speed_mps
         self.m = speed_mps
+        self.theta = 0.0
+        self.v_f = speed_mps
         self.a_lp: float | None = None
         self.phase_odometry_m = odometry_m
+        self.jump_odometry_m: float | None = None
         self.set_speed = min(c.joint_speed_mps + self.failures * c.retry_speed_step_mps, c.v_max)
         self._slow = 0
-        self.jerk_peak = 0.0
 
     @property
     def reference_mps(self) -> float:
@@ -138,19 +158,13 @@ class MracCrossing:
         elif self.phase == "brake":
             self.m = max(0.0, self.m - c.brake_decel_mps2 * c.dt)
             if self.m == 0.0 and abs(speed_mps) < c.stall_speed_mps:
-                self.phase = "backoff"
-                self.phase_odometry_m = odometry_m
+                self._after_brake(odometry_m, out)
         elif self.phase == "backoff":
             self.m = -c.backoff_speed_mps
-            if self.phase_odometry_m - odometry_m >= c.backoff_m:
+            if odometry_m <= self.jump_odometry_m - c.backoff_clearance_m:
                 self.m = 0.0
                 self._begin_approach(0.0, odometry_m)
-                out.notes.append(
-                    (
-                        "crossing_retry",
-                        {"attempt": self.failures + 1, "set_speed_mps": self.set_speed},
-                    )
-                )
+                self._note_retry(out, "approach")
         elif self.phase == "alarm":
             self.m = 0.0
         out.speed_mps = self._bounded(self.m)
@@ -163,16 +177,19 @@ class MracCrossing:
     ) -> None:
         """Reference model + adaptive law (eq. 18–20) and the phase logic around them."""
         c = self.config
-        jump = self.a_lp is not None and abs(a - self.a_lp) > c.jump_threshold_mps2
+        self.v_f += c.speed_filter * (v - self.v_f)
+        armed = abs(self.y_r - self.set_speed) <= 0.1 * self.set_speed
+        jump = armed and self.a_lp is not None and abs(a - self.a_lp) > c.jump_threshold_mps2
         self.a_lp = a if self.a_lp is None else 0.8 * self.a_lp + 0.2 * a
         if self.phase == "approach" and jump:
             self.phase, self.k = "hold", 0
+            self.jump_odometry_m = odo
             out.notes.append(("acceleration_jump", {"speed_mps": v, "accel_mps2": a}))
             return
         if self.phase == "approach" and (
             odo - self.phase_odometry_m > c.no_joint_distance_m or self.k > c.cycle_steps
         ):
-            out.outcome = "no_joint"
+            out.outcome = "no_jump"
             return
         if self._stalled(v, overcurrent):
             self._fail(out, "overcurrent" if overcurrent else "stalled", v)
@@ -180,22 +197,44 @@ class MracCrossing:
         if self.phase == "hold":
             if self.k >= c.hold_steps:
                 self.phase, self.k = "accelerate", 0
+                self.y_r, self.theta = self.m, 0.0
             return
         r = self.set_speed if self.phase == "approach" else c.end_speed_mps
         gamma = min(
             c.gamma_approach if self.phase == "approach" else c.gamma_accelerate, c.gamma_max
         )
-        y_r_next = c.A_model * self.y_r + (1.0 - c.A_model) * r
-        e = self.y_r - v
+        e = self.y_r - self.v_f
         s = c.A_r
-        self.m += gamma * e * s / (c.mu + s * s) + (y_r_next - self.y_r) / c.plant_gain
-        self.y_r = y_r_next
+        self.theta += gamma * e * s / (c.mu + s * s)
+        self.theta = min(max(self.theta, -c.theta_max_mps), c.theta_max_mps)
+        self.y_r = c.A_model * self.y_r + (1.0 - c.A_model) * r
+        self.m = self.y_r + self.theta
         settled = abs(self.y_r - c.end_speed_mps) <= 0.05 * c.end_speed_mps
         if self.phase == "accelerate" and (settled or self.k >= c.settle_steps):
             if v >= c.success_ratio * c.end_speed_mps:
                 out.outcome = "crossed"
             else:
                 self._fail(out, "end_speed_low", v)
+
+    def _after_brake(self, odometry_m: float, out: CrossingOutput) -> None:
+        """Both axles past the joint: accelerate again; else back off for a run-up."""
+        over = (
+            self.jump_odometry_m is not None
+            and odometry_m - self.jump_odometry_m >= self.config.wheelbase_m
+        )
+        if over:
+            self.phase, self.k, self._slow = "accelerate", 0, 0
+            self.y_r, self.theta, self.v_f = 0.0, 0.0, 0.0
+            self._note_retry(out, "accelerate")
+        elif self.jump_odometry_m is None:
+            self._begin_approach(0.0, odometry_m)
+            self._note_retry(out, "approach")
+        else:
+            self.phase = "backoff"
+
+    def _note_retry(self, out: CrossingOutput, phase: str) -> None:
+        fields = {"attempt": self.failures + 1, "phase": phase, "set_speed_mps": self.set_speed}
+        out.notes.append(("crossing_retry", fields))
 
     def _stalled(self, v: float, overcurrent: bool) -> bool:
         self._slow = self._slow + 1 if abs(v) < self.config.stall_speed_mps else 0

@@ -48,6 +48,12 @@ class ObserverConfig:
     """Physical bound on |d| (the leader inspects at walking pace); beyond it is clipped."""
     leader_side: int = -1
     """−1 leader to the robot's right, +1 to its left (see geometry)."""
+    compensation: str = "exact"
+    """"exact": invert eq. 14 with the curve compensation (the paper's nonlinear
+    compensation). "linearised": the ablation of Fig. 11, x ≈ x_p + (y − y_p)·y_p/x_p,
+    the first-order expansion of eq. 14 about the target, straight-road geometry."""
+    target_m: float = 25.0
+    """x_p, the expansion point of the linearised ablation (set from the MPC's target)."""
     antenna_height_difference_m: float = 0.0
     """Height of the leader's UWB antenna above the robot's; adds to D in quadrature."""
 
@@ -102,7 +108,11 @@ class LeaderObserver:
         """Fuse one range sample; False when it was rejected as an outlier."""
         c = self.config
         D = math.hypot(lateral_distance_m, c.antenna_height_difference_m)
-        x_meas, _exact = control_distance_from_range(range_m, D, curvature_1pm, c.leader_side)
+        if c.compensation == "linearised":
+            y_p = math.hypot(c.target_m, D)
+            x_meas = c.target_m + (range_m - y_p) * y_p / max(c.target_m, c.x_floor_m)
+        else:
+            x_meas, _exact = control_distance_from_range(range_m, D, curvature_1pm, c.leader_side)
         gain = range_m / max(x_meas, c.x_floor_m)
         r = (c.range_sigma_m * gain) ** 2
         if not self.initialised:

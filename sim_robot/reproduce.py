@@ -1,0 +1,370 @@
+"""The paper's section-4 results, re-measured on the simulated plant, with every metric defined.
+
+Tracking (4.1): the ``paper`` scenario with the crossing switched off (the paper's tracking
+simulation has no joints), run with the LTV-MPC (leader-plan preview on, the primary
+result; and without it) and with the PID baseline. Nonlinear compensation (Fig. 11): the
+MPC with the linearised range map, on the paper road and on the same road bent into a
+400 m-radius curve. Crossing (4.2): a long straight rail with the demo's 0–5 mm splice
+steps and a leader out of reach, so the robot crosses a joint every 4 m at full tracking
+speed in between; many seeds.
+
+:data:`DEFINITIONS` holds each metric's exact definition; ``reproduce`` prints it next to
+the number. Samples are the control instants (Δt = 0.2 s while tracking).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim_robot.closed_loop import ClosedLoop
+from sim_robot.control.config import ControlConfig
+from sim_robot.scenario import SCENARIO_DIR, Scenario, load_scenario, scenario_from_mapping
+
+__all__ = [
+    "DEFINITIONS",
+    "PAPER",
+    "TrackingTrace",
+    "crossing_study",
+    "record_tracking",
+    "reproduce",
+    "tracking_metrics",
+]
+
+PAPER = {
+    "tracking.mpc.overshoot_pct": 0.415,
+    "tracking.mpc.steady_state_error_m": 0.344,
+    "tracking.mpc.input_std": 0.0533,
+    "tracking.pid.input_std": 0.083,
+    "tracking.speed_fluctuation_reduction_pct": 35.0,
+    "tracking.energy_reduction_pct": 20.4,
+}
+"""The paper's figures (section 4, abstract, conclusion)."""
+
+DEFINITIONS = {
+    "overshoot_pct": "100·max(0, max x(t) − x_p)/x_p over t ≥ the first time x reaches x_p "
+    "(the whole run after the initial approach, leader restarts included); x = true control "
+    "distance, x_p = 25 m",
+    "steady_state_error_m": "mean |x(t) − x_p| over the final half of the run",
+    "input_std": "standard deviation of the speed set-point v_f (m/s) over the whole run",
+    "speed_fluctuation": "RMS of the set-point increment Δv_f per control period (m/s) — "
+    "the intensity of speed fluctuations",
+    "squared_input_sum": "Σ Δv_f² over the run (m²/s²) — the sum eq. 16's J_u minimises "
+    "(the paper calls v_f there 'the control input increment')",
+    "speed_squared_sum": "Σ v_f² over the run (m²/s²), for comparison",
+    "electrical_energy_j": "electrical energy drawn by the drives over the run (plant truth, J)",
+    "max_abs_speed_mps": "max |true robot speed| over the run",
+    "max_abs_command_mps": "max |v_f| over the run",
+    "final_control_distance_m": "mean true x over the final half of the run",
+    "speed_fluctuation_reduction_pct": "100·(1 − speed_fluctuation_MPC / speed_fluctuation_PID)",
+    "energy_reduction_pct": "100·(1 − squared_input_sum_MPC / squared_input_sum_PID)",
+    "crossing.success_rate": "joints crossed / joints reached (a joint is crossed when the "
+    "rear axle passes it, retries allowed; a crossing alarm counts as a failure)",
+    "crossing.retries": "brake-and-retry attempts over all joints",
+    "crossing.peak_jerk_mps3": "max |Δa/Δt| of the true acceleration at 20 ms during crossings",
+    "crossing.end_speed_ratio_min": "min over crossings of speed at crossing end / end speed",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class TrackingTrace:
+    """One tracking run sampled at the control instants."""
+
+    t: np.ndarray
+    x: np.ndarray
+    """True control distance (m)."""
+    x_est: np.ndarray
+    u: np.ndarray
+    """Speed set-point v_f (m/s)."""
+    v: np.ndarray
+    """True robot speed (m/s)."""
+    leader: np.ndarray
+    """Leader's true speed (m/s)."""
+    energy_j: float
+    x_p: float
+
+
+def tracking_only(config: ControlConfig) -> ControlConfig:
+    """The paper's 4.1 set-up: posts are counted, no crossing is made."""
+    return dataclasses.replace(
+        config, supervisor=dataclasses.replace(config.supervisor, cross_at_posts=False)
+    )
+
+
+def record_tracking(
+    scenario: Scenario,
+    controller: str,
+    *,
+    control: ControlConfig | None = None,
+    preview: bool = False,
+    duration_s: float | None = None,
+    seed: int | None = None,
+) -> TrackingTrace:
+    """Run the closed loop and keep the samples the tracking metrics need."""
+    config = tracking_only(control or ControlConfig.from_mapping(scenario.control))
+    loop = ClosedLoop(scenario, controller, seed, control=config, leader_preview=preview)
+    rows: list[tuple[float, ...]] = []
+    energy = [0.0]
+
+    def keep(tick) -> None:
+        tr = tick.truth
+        est = loop.stack.observer.x_m
+        rows.append(
+            (
+                tick.t_s,
+                tr.control_distance_m,
+                est,
+                tick.command.speed_mps,
+                tr.robot_speed_mps,
+                tr.leader_speed_mps,
+            )
+        )
+        energy[0] = tr.energy_j
+
+    loop.run(duration_s or scenario.duration_s, keep)
+    a = np.array(rows)
+    return TrackingTrace(
+        a[:, 0],
+        a[:, 1],
+        a[:, 2],
+        a[:, 3],
+        a[:, 4],
+        a[:, 5],
+        energy[0],
+        config.mpc.target_control_distance_m,
+    )
+
+
+def tracking_metrics(tr: TrackingTrace) -> dict[str, float]:
+    """The metrics of :data:`DEFINITIONS` for one run."""
+    reached = np.flatnonzero(tr.x >= tr.x_p)
+    excess = tr.x[reached[0] :].max() - tr.x_p if reached.size else 0.0
+    final = tr.t >= tr.t[0] + 0.5 * (tr.t[-1] - tr.t[0])
+    du = np.diff(tr.u)
+    return {
+        "overshoot_pct": float(100.0 * max(0.0, excess) / tr.x_p),
+        "steady_state_error_m": float(np.mean(np.abs(tr.x[final] - tr.x_p))),
+        "final_control_distance_m": float(np.mean(tr.x[final])),
+        "input_std": float(np.std(tr.u)),
+        "speed_fluctuation": float(np.sqrt(np.mean(du**2))),
+        "squared_input_sum": float(np.sum(du**2)),
+        "speed_squared_sum": float(np.sum(tr.u**2)),
+        "electrical_energy_j": float(tr.energy_j),
+        "max_abs_speed_mps": float(np.max(np.abs(tr.v))),
+        "max_abs_command_mps": float(np.max(np.abs(tr.u))),
+    }
+
+
+def _reduction(mpc: float, pid: float) -> float:
+    return float(100.0 * (1.0 - mpc / pid)) if pid > 0 else 0.0
+
+
+def curved(scenario_name: str = "paper", radius_m: float = 400.0) -> Scenario:
+    """The scenario's road bent into one left curve of ``radius_m`` over its whole length."""
+    data = tomllib.loads((SCENARIO_DIR / f"{scenario_name}.toml").read_text())
+    route = data["route"]
+    route["curves"] = [
+        {
+            "start_m": route.get("start_chainage_m", 0.0),
+            "length_m": route["length_m"],
+            "radius_m": radius_m,
+            "direction": "left",
+        }
+    ]
+    return scenario_from_mapping(data, name=f"{scenario_name}-curve-{radius_m:g}m")
+
+
+def tracking_study(scenario: Scenario, *, quick: bool = False) -> dict:
+    """MPC (preview, no preview), PID and the compensation ablation on one scenario."""
+    duration = 300.0 if quick else scenario.duration_s
+    base = ControlConfig.from_mapping(scenario.control)
+    traces = {
+        "mpc": record_tracking(scenario, "mpc", control=base, preview=True, duration_s=duration),
+        "mpc_no_preview": record_tracking(scenario, "mpc", control=base, duration_s=duration),
+        "pid": record_tracking(scenario, "pid", control=base, duration_s=duration),
+    }
+    out = {name: tracking_metrics(tr) for name, tr in traces.items()}
+    for name in ("mpc", "mpc_no_preview"):
+        suffix = "" if name == "mpc" else "_no_preview"
+        out[f"speed_fluctuation_reduction_pct{suffix}"] = _reduction(
+            out[name]["speed_fluctuation"], out["pid"]["speed_fluctuation"]
+        )
+        out[f"energy_reduction_pct{suffix}"] = _reduction(
+            out[name]["squared_input_sum"], out["pid"]["squared_input_sum"]
+        )
+        out[f"electrical_energy_reduction_pct{suffix}"] = _reduction(
+            out[name]["electrical_energy_j"], out["pid"]["electrical_energy_j"]
+        )
+    return out, traces
+
+
+def compensation_study(*, quick: bool = False) -> tuple[dict, dict]:
+    """Fig. 11: exact (nonlinear + curve) compensation against the linearised range map."""
+    out, traces = {}, {}
+    for road in (load_scenario("paper"), curved("paper")):
+        duration = 300.0 if quick else road.duration_s
+        base = ControlConfig.from_mapping(road.control)
+        lin = dataclasses.replace(
+            base, observer=dataclasses.replace(base.observer, compensation="linearised")
+        )
+        for label, cfg in (("exact", base), ("linearised", lin)):
+            key = f"{road.name}.{label}"
+            traces[key] = record_tracking(
+                road, "mpc", control=cfg, preview=True, duration_s=duration
+            )
+            m = tracking_metrics(traces[key])
+            out[key] = {
+                k: m[k]
+                for k in (
+                    "final_control_distance_m",
+                    "steady_state_error_m",
+                    "speed_squared_sum",
+                    "electrical_energy_j",
+                )
+            }
+    return out, traces
+
+
+# ---------------------------------------------------------------------------- crossing
+def crossing_scenario(seed: int, length_m: float) -> Scenario:
+    """Straight rail with the demo's splice steps; a steady leader at 0.55 m/s, 25 m ahead."""
+    data = tomllib.loads((SCENARIO_DIR / "paper.toml").read_text())
+    demo = tomllib.loads((SCENARIO_DIR / "demo.toml").read_text())
+    data["seed"] = seed
+    data["route"]["length_m"] = length_m
+    data["route"]["joint_step_mm"] = demo["route"]["joint_step_mm"]
+    data["leader"].update(
+        profile="constant", cruise_speed_mps=1.3, start_offset_m=25.0, speed_noise_mps=0.0
+    )
+    return scenario_from_mapping(data, name=f"crossing-{seed}")
+
+
+def _crossing_run(args: tuple[int, float]) -> dict:
+    seed, length_m = args
+    scenario = crossing_scenario(seed, length_m)
+    loop = ClosedLoop(scenario, "mpc")
+    route = loop.robot.route
+    joints = np.array([j.position_m for j in route.joints])
+    steps_mm = np.array([j.step_m for j in route.joints]) * 1e3
+    end_m = route.end_chainage_m - 40.0  # the leader, 25 m ahead, stops at the route end
+    max_sim_s = length_m / 0.1
+    state = {"a": None, "jerk": 0.0, "retries": 0, "failed": 0, "end_ratios": [], "curves": []}
+    end_speed = loop.config.mrac.end_speed_mps
+    curve: list[tuple[float, float, float]] = []
+
+    def keep(tick) -> None:
+        tr = tick.truth
+        crossing = loop.stack.mode.value == "obstacle_crossing"
+        if crossing and state["a"] is not None and tick.dt_s <= 0.021:
+            state["jerk"] = max(state["jerk"], abs(tr.robot_accel_mps2 - state["a"]) / tick.dt_s)
+        state["a"] = tr.robot_accel_mps2 if crossing else None
+        if crossing and len(state["curves"]) < 6:
+            curve.append((tick.t_s, tr.robot_speed_mps, loop.stack.crossing.reference_mps))
+        for e in tick.events:
+            if e.kind == "crossing_retry":
+                state["retries"] += 1
+            if e.kind == "crossing_completed":
+                if e.fields["outcome"] == "failed":
+                    state["failed"] += 1
+                else:
+                    state["end_ratios"].append(tr.robot_speed_mps / end_speed)
+                if curve and len(state["curves"]) < 6:
+                    state["curves"].append(list(curve))
+                curve.clear()
+
+    while (
+        loop.robot.truth().robot_chainage_m < end_m
+        and loop.stack.mode.value not in ("fault", "estop")
+        and loop.t_s < max_sim_s
+    ):
+        keep(loop.step())
+    rear = loop.robot.truth().robot_chainage_m - loop.robot.world.config.robot.wheelbase_m / 2
+    start = route.start_chainage_m + 1.0
+    reached = (joints > start) & (joints < rear + 0.3)
+    crossed = (joints > start) & (joints < rear)
+    return {
+        "joints": int(crossed.sum()),
+        "reached": int(reached.sum()),
+        "max_step_mm": float(steps_mm[crossed].max()) if crossed.any() else 0.0,
+        "retries": state["retries"],
+        "failed": state["failed"],
+        "peak_jerk_mps3": state["jerk"],
+        "end_ratios": state["end_ratios"],
+        "curves": state["curves"],
+        "sim_s": loop.t_s,
+    }
+
+
+def crossing_study(n_joints: int = 1000, seeds: int = 4, workers: int = 2) -> dict:
+    """Cross at least ``n_joints`` seeded joints over ``seeds`` rails (parallel runs)."""
+    length = 4.0 * (n_joints / seeds) + 48.0
+    jobs = [(1000 + k, length) for k in range(seeds)]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        runs = list(pool.map(_crossing_run, jobs))
+    ratios = np.concatenate([r["end_ratios"] for r in runs]) if runs else np.array([])
+    joints, reached = sum(r["joints"] for r in runs), sum(r["reached"] for r in runs)
+    return {
+        "joints": joints,
+        "joints_reached": reached,
+        "success_rate": joints / reached if reached else 0.0,
+        "retries": sum(r["retries"] for r in runs),
+        "alarms": sum(r["failed"] for r in runs),
+        "max_step_crossed_mm": max(r["max_step_mm"] for r in runs),
+        "peak_jerk_mps3": max(r["peak_jerk_mps3"] for r in runs),
+        "end_speed_ratio_min": float(ratios.min()) if ratios.size else 0.0,
+        "end_speed_ratio_mean": float(ratios.mean()) if ratios.size else 0.0,
+        "sim_seconds": sum(r["sim_s"] for r in runs),
+        "curves": runs[0]["curves"],
+    }
+
+
+def reproduce(*, quick: bool = False) -> tuple[dict, dict]:
+    """Everything: (results, traces for the plots)."""
+    paper = load_scenario("paper")
+    tracking, traces = tracking_study(paper, quick=quick)
+    comp, comp_traces = compensation_study(quick=quick)
+    crossing = crossing_study(n_joints=100 if quick else 1000, seeds=2 if quick else 4)
+    curves = crossing.pop("curves")
+    results = {"tracking": tracking, "compensation": comp, "crossing": crossing}
+    return results, {"tracking": traces, "compensation": comp_traces, "crossing_curves": curves}
+
+
+# ---------------------------------------------------------------------------- PID tuning
+PID_GRID = {
+    "kp": (0.1, 0.2, 0.4, 0.8, 1.6),
+    "ki": (0.0, 0.005, 0.01, 0.02, 0.04),
+    "kd": (0.0, 1.5, 3.0, 6.0),
+}
+PID_OVERSHOOT_LIMIT_PCT = 10.0
+
+
+def _pid_trial(args: tuple[float, float, float, int, float]) -> dict:
+    kp, ki, kd, seed, duration = args
+    scenario = load_scenario("paper")
+    base = ControlConfig.from_mapping(scenario.control)
+    cfg = dataclasses.replace(base, pid=dataclasses.replace(base.pid, kp=kp, ki=ki, kd=kd))
+    tr = record_tracking(scenario, "pid", control=cfg, duration_s=duration, seed=seed)
+    m = tracking_metrics(tr)
+    dt = float(np.median(np.diff(tr.t)))
+    return {"kp": kp, "ki": ki, "kd": kd, "iae": float(np.sum(np.abs(tr.x - tr.x_p)) * dt), **m}
+
+
+def tune_pid(duration_s: float = 600.0, workers: int = 2) -> tuple[dict, list[dict]]:
+    """Grid search on the paper plant with a *different seed* from the evaluation:
+    minimise IAE = ∫|x − x_p| dt subject to overshoot ≤ PID_OVERSHOOT_LIMIT_PCT."""
+    seed = load_scenario("paper").seed + 1
+    jobs = [
+        (kp, ki, kd, seed, duration_s)
+        for kp in PID_GRID["kp"]
+        for ki in PID_GRID["ki"]
+        for kd in PID_GRID["kd"]
+    ]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        trials = list(pool.map(_pid_trial, jobs))
+    ok = [t for t in trials if t["overshoot_pct"] <= PID_OVERSHOOT_LIMIT_PCT]
+    best = min(ok or trials, key=lambda t: t["iae"])
+    return best, trials

@@ -1,0 +1,93 @@
+"""MRAC crossing (eq. 18–20): convergence for a range of plant gains, phases, retries."""
+
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sim_robot.control.mrac import MracConfig, MracCrossing
+
+
+class FirstOrderSpeed:
+    """v(k+1) = a v + k (1 − a) m: a speed loop whose gain differs from the model's."""
+
+    def __init__(self, gain: float, tau: float = 0.15, dt: float = 0.02, v0: float = 0.6):
+        self.a, self.gain, self.v, self.odo, self.dt = math.exp(-dt / tau), gain, v0, 0.0, dt
+
+    def step(self, m: float) -> float:
+        v_new = self.a * self.v + self.gain * (1 - self.a) * m
+        accel = (v_new - self.v) / self.dt
+        self.v = v_new
+        self.odo += self.v * self.dt
+        return accel
+
+
+def _drive(mrac, plant, steps, jump_at=None):
+    accel, outs = 0.0, []
+    for k in range(steps):
+        a = accel - (3.0 if k == jump_at else 0.0)
+        out = mrac.step(plant.v, a, plant.odo, overcurrent=False)
+        outs.append(out)
+        if out.outcome is not None:
+            break
+        accel = plant.step(out.speed_mps)
+    return outs
+
+
+@settings(max_examples=25, deadline=None)
+@given(gain=st.floats(0.5, 3.0))
+def test_adjustable_system_converges_on_the_reference_for_a_range_of_plant_gains(gain):
+    mrac = MracCrossing(
+        MracConfig(no_joint_distance_m=100.0, cycle_steps=10_000, jump_threshold_mps2=1e9)
+    )
+    plant = FirstOrderSpeed(gain)
+    mrac.start(plant.v, plant.odo)
+    _drive(mrac, plant, 400)
+    assert mrac.phase == "approach"
+    assert plant.v == pytest.approx(mrac.config.joint_speed_mps, abs=0.01)
+    assert mrac.reference_mps == pytest.approx(mrac.config.joint_speed_mps, abs=1e-3)
+
+
+def test_jump_holds_the_speed_for_the_set_steps_then_accelerates_to_the_end_speed():
+    c = MracConfig()
+    mrac = MracCrossing(c)
+    plant = FirstOrderSpeed(1.0)
+    mrac.start(plant.v, plant.odo)
+    outs = _drive(mrac, plant, 2000, jump_at=60)
+    jump = next(i for i, o in enumerate(outs) if any(k == "acceleration_jump" for k, _ in o.notes))
+    held = [o.speed_mps for o in outs[jump + 1 : jump + c.hold_steps]]
+    assert all(o.phase == "hold" for o in outs[jump + 1 : jump + c.hold_steps])
+    assert max(held) - min(held) < 1e-12
+    assert outs[-1].outcome == "crossed"
+    assert plant.v >= c.success_ratio * c.end_speed_mps
+
+
+def test_a_stall_brakes_backs_off_retries_and_alarms_after_the_set_failures():
+    """A step too high to climb: every attempt jolts, stalls, fails; then the alarm."""
+    c = MracConfig(max_failures=2)
+    mrac = MracCrossing(c)
+    plant = FirstOrderSpeed(1.0)
+    joint = 0.3
+    mrac.start(plant.v, plant.odo)
+    kinds, accel, out = [], 0.0, None
+    for _ in range(20_000):
+        out = mrac.step(plant.v, accel, plant.odo, overcurrent=False)
+        kinds += [k for k, _ in out.notes]
+        if out.outcome is not None:
+            break
+        before = plant.odo
+        accel = plant.step(out.speed_mps)
+        if plant.odo >= joint:  # pressed into the step's corner: no further forward
+            plant.odo, plant.v = joint, min(plant.v, 0.0)
+            accel = -3.0 if before < joint else 0.0
+    assert kinds.count("crossing_attempt_failed") == 2
+    assert kinds.count("crossing_retry") == 1
+    assert mrac.phase == "alarm" and out.outcome == "failed"
+
+
+def test_no_jump_within_the_expected_distance_ends_the_crossing():
+    mrac = MracCrossing(MracConfig(no_joint_distance_m=0.5))
+    plant = FirstOrderSpeed(1.0)
+    mrac.start(plant.v, plant.odo)
+    assert _drive(mrac, plant, 1000)[-1].outcome == "no_jump"
