@@ -28,12 +28,6 @@ STILL_MPS = 0.02
 SETTLE_S = 30.0
 
 
-def pytest_addoption(parser: pytest.Parser) -> None:
-    group = parser.getgroup("robot conformance")
-    group.addoption("--robot-url", default=None, help="robot API base URL (default: spawn sim)")
-    group.addoption("--robot-token", default=None, help="bearer token of that robot")
-
-
 @dataclass
 class Robot:
     """The robot under test and a client for it."""
