@@ -24,6 +24,8 @@ from sim_robot.plant.route import Route
 __all__ = ["CoatingGauge", "GaugeConfig", "InspectionGauges"]
 
 _OVERLAP_M = 0.16
+_STILL_MPS = 0.01
+"""Below this speed the robot counts as standing still for the laser gauges."""
 """Half the 320 mm splice overlap of a 4320 mm panel on 4 m spacing."""
 
 
@@ -110,7 +112,9 @@ class InspectionGauges:
     ) -> None:
         """Take the readings due at ``t_s`` at the robot's true state."""
         c, rng = self.config, self._rng
-        moving_ok = abs(speed_mps) <= c.max_speed_mps
+        # The laser gauges scan the beam as it passes: a robot standing still (paused, held,
+        # gauging coating) would only repeat the same spot, so they read only while moving.
+        moving_ok = _STILL_MPS < abs(speed_mps) <= c.max_speed_mps
         if t_s >= self._next_thickness_s and moving_ok and not self._failed("laser_v_dual"):
             self._next_thickness_s = t_s + 1.0 / c.thickness_rate_hz
             joint = self._route.joint(self._route.next_joint_index(chainage_m - _OVERLAP_M))

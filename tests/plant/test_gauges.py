@@ -132,3 +132,14 @@ def test_a_coating_gauge_failure_refuses_and_aborts_readings():
     assert not w.gauges.coating.busy and w.gauges.coating.aborted == 1
     w.step(0.0, 0.2, measure_coating=True)
     assert not w.gauges.coating.busy
+
+
+def test_laser_gauges_take_no_readings_while_the_robot_stands_still():
+    w = world(route=ROUTE)
+    moving = _readings(w, 0.4, 10.0)
+    assert {r.kind for r in moving} >= {"plate_thickness", "centre_height"}
+    for _ in range(30):  # brake to a stop
+        w.step(0.0, 0.2, brake=True)
+    w.drain_readings()
+    standing = _readings(w, 0.0, 60.0, brake=True)
+    assert not [r for r in standing if r.kind in ("plate_thickness", "centre_height")]
