@@ -4,9 +4,8 @@ Tracking (4.1): the ``paper`` scenario with the crossing switched off (the paper
 simulation has no joints), run with the LTV-MPC (leader-plan preview on, the primary
 result; and without it) and with the PID baseline. Nonlinear compensation (Fig. 11): the
 MPC with the linearised range map, on the paper road and on the same road bent into a
-400 m-radius curve. Crossing (4.2): a long straight rail with the demo's 0–5 mm splice
-steps and a leader out of reach, so the robot crosses a joint every 4 m at full tracking
-speed in between; many seeds.
+400 m-radius curve. Crossing (4.2): the ``paper-crossing`` set-up (5 mm steps every 4 m)
+made long, over several seeds.
 
 :data:`DEFINITIONS` holds each metric's exact definition; ``reproduce`` prints it next to
 the number. Samples are the control instants (Δt = 0.2 s while tracking).
@@ -62,8 +61,9 @@ DEFINITIONS = {
     "final_control_distance_m": "mean true x over the final half of the run",
     "speed_fluctuation_reduction_pct": "100·(1 − speed_fluctuation_MPC / speed_fluctuation_PID)",
     "energy_reduction_pct": "100·(1 − squared_input_sum_MPC / squared_input_sum_PID)",
-    "crossing.success_rate": "joints crossed / joints reached (a joint is crossed when the "
-    "rear axle passes it, retries allowed; a crossing alarm counts as a failure)",
+    "crossing.success_rate": "joints crossed / joints reached: a joint is crossed when the "
+    "rear axle has passed it (retries allowed); a run that ends in an alarm or fault adds "
+    "the joint it stopped at as reached and not crossed",
     "crossing.retries": "brake-and-retry attempts over all joints",
     "crossing.peak_jerk_mps3": "max |Δa/Δt| of the true acceleration at 20 ms during crossings",
     "crossing.end_speed_ratio_min": "min over crossings of speed at crossing end / end speed",
@@ -230,17 +230,15 @@ def compensation_study(*, quick: bool = False) -> tuple[dict, dict]:
 
 
 # ---------------------------------------------------------------------------- crossing
-def crossing_scenario(seed: int, length_m: float) -> Scenario:
-    """Straight rail with the demo's splice steps; a steady leader at 0.55 m/s, 25 m ahead."""
-    data = tomllib.loads((SCENARIO_DIR / "paper.toml").read_text())
-    demo = tomllib.loads((SCENARIO_DIR / "demo.toml").read_text())
+def crossing_scenario(seed: int, length_m: float, base: str = "paper-crossing") -> Scenario:
+    """The ``paper-crossing`` set-up (5 mm steps, the top of the demo's range) made longer
+    and reseeded; the leader drives at 0.6 m/s so the robot meets each joint from a
+    different speed (Fig. 13) and the run takes less simulated time."""
+    data = tomllib.loads((SCENARIO_DIR / f"{base}.toml").read_text())
     data["seed"] = seed
     data["route"]["length_m"] = length_m
-    data["route"]["joint_step_mm"] = demo["route"]["joint_step_mm"]
-    data["leader"].update(
-        profile="constant", cruise_speed_mps=1.3, start_offset_m=25.0, speed_noise_mps=0.0
-    )
-    return scenario_from_mapping(data, name=f"crossing-{seed}")
+    data["leader"].update(profile="constant", cruise_speed_mps=0.6, start_offset_m=25.0)
+    return scenario_from_mapping(data, name=f"{base}-{seed}")
 
 
 def _crossing_run(args: tuple[int, float]) -> dict:
@@ -284,11 +282,11 @@ def _crossing_run(args: tuple[int, float]) -> dict:
         keep(loop.step())
     rear = loop.robot.truth().robot_chainage_m - loop.robot.world.config.robot.wheelbase_m / 2
     start = route.start_chainage_m + 1.0
-    reached = (joints > start) & (joints < rear + 0.3)
     crossed = (joints > start) & (joints < rear)
+    stopped = loop.stack.mode.value in ("fault", "estop")
     return {
         "joints": int(crossed.sum()),
-        "reached": int(reached.sum()),
+        "reached": int(crossed.sum()) + int(stopped),
         "max_step_mm": float(steps_mm[crossed].max()) if crossed.any() else 0.0,
         "retries": state["retries"],
         "failed": state["failed"],
@@ -335,9 +333,9 @@ def reproduce(*, quick: bool = False) -> tuple[dict, dict]:
 
 # ---------------------------------------------------------------------------- PID tuning
 PID_GRID = {
-    "kp": (0.1, 0.2, 0.4, 0.8, 1.6),
-    "ki": (0.0, 0.005, 0.01, 0.02, 0.04),
-    "kd": (0.0, 1.5, 3.0, 6.0),
+    "kp": (0.2, 0.4, 0.8, 1.6, 3.2),
+    "ki": (0.0, 0.01, 0.02, 0.04, 0.08),
+    "kd": (0.0, 1.5, 3.0),
 }
 PID_OVERSHOOT_LIMIT_PCT = 10.0
 

@@ -7,9 +7,10 @@ are the MPC's: v_min ≤ v ≤ v_max and |Δv| ≤ a_max Δt; when a constraint 
 stops (conditional integration: anti-windup) and the saturation is counted. The derivative
 acts on the filtered error (first-order filter, time constant ``tau_d_s``).
 
-The gains are tuned by :func:`sim_robot.reproduce.tune_pid` (a documented grid search on
-the same plant, minimising IAE subject to the overshoot and speed limits); the defaults
-here are that search's result on the paper scenario.
+The gains are tuned by :func:`sim_robot.reproduce.tune_pid`: a grid search on the same
+plant (the paper scenario with another seed than the evaluation's) minimising IAE =
+∫|x − x_p| dt subject to overshoot ≤ 10 %; the defaults here are its result
+(docs/paper-reproduction.md lists the grid and the runners-up).
 """
 
 from __future__ import annotations
@@ -22,9 +23,9 @@ __all__ = ["PidConfig", "PidTracker"]
 
 @dataclass(frozen=True, slots=True)
 class PidConfig:
-    kp: float = 0.08
-    ki: float = 0.0008
-    kd: float = 0.3
+    kp: float = 1.6
+    ki: float = 0.08
+    kd: float = 1.5
     tau_d_s: float = 1.0
 
 

@@ -1,0 +1,142 @@
+"""The LTV-MPC step (update + solve) against do-mpc and CVXPY on the same tracking QP.
+
+One receding-horizon problem, N = 300, Δt = 0.2 s: Q (x − x_p)² + R (d − u)² +
+T (u_k − u_{k−1})² + W s² with x_{k+1} = x_k + Δt (d_k − u_k), 0 ≤ u ≤ 0.95, the soft band
+x − s ≤ x_p + 0.05. The inputs of each step (x₀, d, u_prev) come from a closed loop on
+the integrator plant with the paper's periodic leader, the same sequence for all three.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+import numpy as np
+
+from sim_robot.control.ltv_mpc import LtvMpc, MpcWeights
+
+NAME = "mpc"
+SUMMARY = "LTV-MPC per-step time (N = 300) vs do-mpc (IPOPT) and CVXPY (OSQP), same QP"
+NOTES = """\
+Ours: the interleaved sparse formulation of `sim_robot/control/ltv_mpc.py` (states,
+inputs and band slacks as variables, dynamics as equalities: a banded KKT), set up once,
+only `q`, `l`, `u` updated per step, warm-started with the shifted plan. CVXPY: the same
+QP written with `cp.Parameter`s (DPP, so it compiles once) solved by the same OSQP with
+warm start. do-mpc: the same model as a discrete do-mpc model (`set_rterm` for T, the band
+as a soft nonlinear constraint, which do-mpc prices linearly) solved by IPOPT, its default.
+Baselines get fewer steps (their per-step time is long); medians are compared."""
+
+_N, _DT, _XP, _VMAX, _BAND = 300, 0.2, 25.0, 0.95, 0.05
+_W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=300.0)
+
+
+def _leader(t: float) -> float:
+    return 0.0 if (t % 41.6) > 33.6 else 0.9
+
+
+def _ours(steps: int) -> tuple[list[float], list[tuple[float, float, float]]]:
+    mpc = LtvMpc(N=_N, dt=_DT, weights=_W, v_min=0.0, v_max=_VMAX, band=_BAND)
+    x, u, times, inputs = 0.0, 0.0, [], []
+    for k in range(steps):
+        d = _leader(k * _DT)
+        inputs.append((x, d, u))
+        t0 = time.perf_counter()
+        sol = mpc.solve(x, d, u, _XP)
+        times.append(time.perf_counter() - t0)
+        u = float(sol.u[0]) if sol.success else mpc.fallback_plan(u, 1)[0]
+        x += _DT * (d - u)
+    return times, inputs
+
+
+def _cvxpy(inputs) -> list[float]:
+    import cvxpy as cp
+
+    x0, d, up, ub = cp.Parameter(), cp.Parameter(), cp.Parameter(), cp.Parameter()
+    u, x, s = cp.Variable(_N), cp.Variable(_N), cp.Variable(_N)
+    x_prev = cp.hstack([cp.reshape(x0, (1,)), x[:-1]])
+    u_prev = cp.hstack([cp.reshape(up, (1,)), u[:-1]])
+    cost = (
+        _W.Q * cp.sum_squares(x - _XP)
+        + _W.R * cp.sum_squares(d - u)
+        + _W.T * cp.sum_squares(u - u_prev)
+        + _W.W * cp.sum_squares(s)
+    )
+    cons = [
+        x == x_prev + _DT * (d - u),
+        u >= 0,
+        u <= _VMAX,
+        cp.abs(u - u_prev) <= 0.5 * _DT,
+        x - s <= ub,
+        s >= 0,
+    ]
+    prob = cp.Problem(cp.Minimize(cost), cons)
+    times = []
+    for xv, dv, uv in inputs:
+        x0.value, d.value, up.value, ub.value = xv, dv, uv, max(_XP, xv) + _BAND
+        t0 = time.perf_counter()
+        prob.solve(solver=cp.OSQP, warm_start=True, eps_abs=1e-4, eps_rel=1e-3)
+        times.append(time.perf_counter() - t0)
+    return times
+
+
+def _do_mpc(inputs) -> list[float]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import do_mpc
+    model = do_mpc.model.Model("discrete")
+    x = model.set_variable("_x", "x")
+    u = model.set_variable("_u", "u")
+    d = model.set_variable("_tvp", "d")
+    model.set_rhs("x", x + _DT * (d - u))
+    model.setup()
+    mpc = do_mpc.controller.MPC(model)
+    mpc.settings.n_horizon = _N
+    mpc.settings.t_step = _DT
+    mpc.settings.store_full_solution = False
+    mpc.settings.supress_ipopt_output()
+    mpc.set_objective(
+        lterm=_W.Q * (x - _XP) ** 2 + _W.R * (d - u) ** 2, mterm=_W.Q * (x - _XP) ** 2
+    )
+    mpc.set_rterm(u=_W.T)
+    mpc.bounds["lower", "_u", "u"] = 0.0
+    mpc.bounds["upper", "_u", "u"] = _VMAX
+    mpc.set_nl_cons("band", x, ub=_XP + _BAND, soft_constraint=True, penalty_term_cons=_W.W)
+    template = mpc.get_tvp_template()
+    current = {"d": 0.0}
+
+    def tvp(_t):
+        template["_tvp", :, "d"] = current["d"]
+        return template
+
+    mpc.set_tvp_fun(tvp)
+    mpc.setup()
+    mpc.x0 = np.array([[inputs[0][0]]])
+    mpc.set_initial_guess()
+    times = []
+    for xv, dv, _uv in inputs:
+        current["d"] = dv
+        t0 = time.perf_counter()
+        mpc.make_step(np.array([[xv]]))
+        times.append(time.perf_counter() - t0)
+    return times
+
+
+def run() -> dict:
+    ours, inputs = _ours(1500)
+    sample = inputs[150 : 150 + 40]
+    cvx = _cvxpy(sample)
+    dmpc = _do_mpc(sample[:10])
+    ours_ms = np.array(ours) * 1e3
+    med = float(np.median(ours_ms))
+    cvx_med, dmpc_med = float(np.median(cvx) * 1e3), float(np.median(dmpc) * 1e3)
+    return {
+        "ours_median_ms": med,
+        "ours_p99_ms": float(np.percentile(ours_ms, 99)),
+        "ours_steps": len(ours),
+        "do_mpc_median_ms": dmpc_med,
+        "do_mpc_steps": len(dmpc),
+        "cvxpy_median_ms": cvx_med,
+        "cvxpy_steps": len(cvx),
+        "speedup_vs_do_mpc": dmpc_med / med,
+        "speedup_vs_cvxpy": cvx_med / med,
+    }

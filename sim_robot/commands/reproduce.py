@@ -1,0 +1,150 @@
+"""``python -m sim_robot reproduce``: the paper's section-4 results beside ours, with plots."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from sim_robot.reproduce import DEFINITIONS, PAPER, reproduce
+
+NAME = "reproduce"
+HELP = "re-run the paper's section-4 set-ups and print our figures beside the paper's"
+
+_TRACKING_ROWS = (
+    "overshoot_pct",
+    "steady_state_error_m",
+    "input_std",
+    "speed_fluctuation",
+    "squared_input_sum",
+    "speed_squared_sum",
+    "electrical_energy_j",
+    "max_abs_speed_mps",
+    "max_abs_command_mps",
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--out", type=Path, help="write PNG plots (Figs. 10–13) here")
+    parser.add_argument("--quick", action="store_true", help="short runs, 100 joints (smoke)")
+
+
+def main(args: argparse.Namespace) -> int:
+    results, traces = reproduce(quick=args.quick)
+    if args.out is not None:
+        results["plots"] = [str(p) for p in write_plots(args.out, traces)]
+    if args.json:
+        print(json.dumps(results, sort_keys=True))
+    else:
+        print_report(results)
+    return 0
+
+
+def print_report(r: dict) -> None:
+    t = r["tracking"]
+    print("Tracking (paper 4.1; paper scenario, crossing off, MPC with the leader's plan shared)")
+    print(f"  {'metric':<24}{'MPC':>11}{'MPC no prev':>13}{'PID':>11}{'paper':>9}   definition")
+    for key in _TRACKING_ROWS:
+        paper = PAPER.get(f"tracking.mpc.{key}", "")
+        print(
+            f"  {key:<24}{t['mpc'][key]:>11.4f}{t['mpc_no_preview'][key]:>13.4f}"
+            f"{t['pid'][key]:>11.4f}{paper!s:>9}   {DEFINITIONS[key]}"
+        )
+    print(f"  PID input_std paper: {PAPER['tracking.pid.input_std']}")
+    for key in ("speed_fluctuation_reduction_pct", "energy_reduction_pct"):
+        print(
+            f"  {key:<34} {t[key]:7.1f} %  (no preview {t[key + '_no_preview']:6.1f} %; "
+            f"paper {PAPER['tracking.' + key]} %)   {DEFINITIONS[key]}"
+        )
+    print(
+        f"  electrical_energy_reduction_pct     {t['electrical_energy_reduction_pct']:7.1f} %"
+        "   (plant truth, for comparison)"
+    )
+    print("Nonlinear compensation (Fig. 11; MPC with preview)")
+    for key, m in r["compensation"].items():
+        cells = ", ".join(f"{k} {v:.3f}" for k, v in m.items())
+        print(f"  {key:<28} {cells}")
+    c = r["crossing"]
+    print("Obstacle crossing (paper 4.2; paper-crossing set-up, 5 mm steps)")
+    for key in ("joints", "joints_reached", "success_rate", "retries", "alarms"):
+        print(f"  {key:<24} {c[key]}")
+    for key in (
+        "max_step_crossed_mm",
+        "peak_jerk_mps3",
+        "end_speed_ratio_min",
+        "end_speed_ratio_mean",
+    ):
+        print(f"  {key:<24} {c[key]:.3f}")
+    for key in ("crossing.success_rate", "crossing.retries", "crossing.peak_jerk_mps3"):
+        print(f"    {key}: {DEFINITIONS[key]}")
+    if "plots" in r:
+        print("Plots: " + ", ".join(r["plots"]))
+
+
+def write_plots(out: Path, traces: dict) -> list[Path]:
+    """Figs. 10–13 as PNG (matplotlib, Agg backend)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    tr = traces["tracking"]
+    paths = []
+
+    def save(fig, name):
+        path = out / name
+        fig.tight_layout()
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        paths.append(path)
+
+    for name, key, title in (
+        ("fig10_mpc_tracking.png", "mpc", "LTV-MPC"),
+        ("fig12_pid_tracking.png", "pid", "PID"),
+    ):
+        t = tr[key]
+        fig, ax = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+        ax[0].plot(t.t, t.x, label="control distance x")
+        ax[0].axhline(t.x_p, color="k", lw=0.6, ls="--", label="target")
+        ax[0].set_ylabel("x (m)")
+        ax[0].legend(loc="lower right")
+        ax[1].plot(t.t, t.u)
+        ax[1].set_ylabel("v_f set-point (m/s)")
+        ax[2].plot(t.t, t.leader, color="tab:orange")
+        ax[2].set_ylabel("leader speed (m/s)")
+        ax[3].plot(t.t, np.hypot(t.x, 15.0), color="tab:green")
+        ax[3].set_ylabel("range y (m)")
+        ax[3].set_xlabel("t (s)")
+        ax[0].set_title(f"{title} collaborative tracking (paper scenario)")
+        save(fig, name)
+    comp = traces["compensation"]
+    fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    for key, t in comp.items():
+        if "curve" not in key:
+            continue
+        ax[0].plot(t.t, t.x, label=key.split(".")[-1])
+        ax[1].plot(t.t, np.cumsum(t.u) * np.median(np.diff(t.t)), label=key.split(".")[-1])
+    ax[0].axhline(25.0, color="k", lw=0.6, ls="--")
+    ax[0].set_ylabel("x (m)")
+    ax[0].legend()
+    ax[1].set_ylabel("cumulative ∫v_f dt (m)")
+    ax[1].set_xlabel("t (s)")
+    ax[0].set_title("Nonlinear + curve compensation vs linearised range map (400 m curve)")
+    save(fig, "fig11_compensation.png")
+    fig, ax = plt.subplots(figsize=(9, 5))
+    for i, curve in enumerate(traces["crossing_curves"]):
+        c = np.array(curve)
+        if c.size == 0:
+            continue
+        ax.plot(c[:, 0] - c[0, 0], c[:, 1], color=f"C{i}", label=f"crossing {i + 1}: speed")
+        ax.plot(c[:, 0] - c[0, 0], c[:, 2], color=f"C{i}", ls="--", lw=0.8)
+    ax.set_xlabel("t since the post signal (s)")
+    ax.set_ylabel("speed (m/s); dashed: reference model")
+    ax.set_title("MRAC obstacle crossing from different approach speeds")
+    ax.legend(fontsize=8)
+    save(fig, "fig13_crossing.png")
+    return paths

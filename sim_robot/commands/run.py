@@ -1,0 +1,129 @@
+"""``python -m sim_robot run``: one closed-loop run, as fast as it goes, then its metrics."""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import sys
+import time
+
+import numpy as np
+
+from sim_robot.closed_loop import ClosedLoop
+from sim_robot.control.config import ControlConfigError
+from sim_robot.control.motion_stack import CONTROLLERS
+from sim_robot.reproduce import DEFINITIONS, TrackingTrace, tracking_metrics
+from sim_robot.scenario import ScenarioError, load_scenario
+
+NAME = "run"
+HELP = "run the closed loop (plant, sensors, motion stack) on a scenario and print metrics"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", default="demo", help="scenario name or TOML path")
+    parser.add_argument("--controller", choices=CONTROLLERS, default="mpc")
+    parser.add_argument("--duration", type=float, help="simulated seconds (default: scenario's)")
+    parser.add_argument("--seed", type=int, help="override the scenario's seed")
+    parser.add_argument("--preview", action="store_true", help="share the leader's plan")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def main(args: argparse.Namespace) -> int:
+    try:
+        scenario = load_scenario(args.scenario)
+        loop = ClosedLoop(scenario, args.controller, args.seed, leader_preview=args.preview)
+    except (ScenarioError, ControlConfigError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    duration = args.duration if args.duration is not None else scenario.duration_s
+    if not duration > 0:
+        print(f"error: --duration: expected > 0 s, got {duration}", file=sys.stderr)
+        return 2
+    rows: list[tuple[float, ...]] = []
+    events: collections.Counter[str] = collections.Counter()
+    energy = [0.0]
+    bar = _Progress(duration) if sys.stderr.isatty() and not args.json else None
+
+    def keep(tick) -> None:
+        tr = tick.truth
+        rows.append(
+            (
+                tick.t_s,
+                tr.control_distance_m,
+                loop.stack.observer.x_m,
+                tick.command.speed_mps,
+                tr.robot_speed_mps,
+                tr.leader_speed_mps,
+            )
+        )
+        energy[0] = tr.energy_j
+        events.update(e.kind for e in tick.events)
+        if bar is not None:
+            bar.show(tick.t_s)
+
+    wall = time.perf_counter()
+    ticks = loop.run(duration, keep)
+    wall = time.perf_counter() - wall
+    if bar is not None:
+        bar.done()
+    a = np.array(rows)
+    trace = TrackingTrace(
+        a[:, 0],
+        a[:, 1],
+        a[:, 2],
+        a[:, 3],
+        a[:, 4],
+        a[:, 5],
+        energy[0],
+        loop.config.mpc.target_control_distance_m,
+    )
+    status = loop.status
+    result = {
+        "scenario": scenario.name,
+        "controller": args.controller,
+        "sim_seconds": loop.t_s,
+        "wall_seconds": wall,
+        "realtime_factor": loop.t_s / wall if wall > 0 else 0.0,
+        "ticks": ticks,
+        "metrics": tracking_metrics(trace),
+        "final_mode": status.mode,
+        "posts_detected": status.posts_detected,
+        "joints_crossed": status.joints_crossed,
+        "crossing_retries": status.crossing_retries,
+        "mpc_fallbacks": status.mpc_fallbacks,
+        "events": dict(events),
+    }
+    if args.json:
+        print(json.dumps(result, sort_keys=True))
+        return 0
+    print(
+        f"{scenario.name}, {args.controller}: {loop.t_s:.0f} s simulated in {wall:.1f} s "
+        f"({result['realtime_factor']:.0f}× real time), final mode {status.mode}"
+    )
+    for key, value in result["metrics"].items():
+        print(f"  {key:>26} = {value:10.4f}   {DEFINITIONS[key]}")
+    print(
+        f"  posts {status.posts_detected}, joints crossed {status.joints_crossed}, "
+        f"retries {status.crossing_retries}, MPC fallbacks {status.mpc_fallbacks}"
+    )
+    print(f"  events: {dict(events)}")
+    return 0
+
+
+class _Progress:
+    """A one-line progress bar on stderr (only on a terminal)."""
+
+    def __init__(self, total_s: float) -> None:
+        self.total, self.last = total_s, -1
+
+    def show(self, t_s: float) -> None:
+        pct = int(100 * min(t_s / self.total, 1.0))
+        if pct != self.last:
+            self.last = pct
+            filled = pct // 2
+            sys.stderr.write(f"\r[{'#' * filled}{'.' * (50 - filled)}] {pct:3d}% {t_s:7.0f} s")
+            sys.stderr.flush()
+
+    def done(self) -> None:
+        sys.stderr.write("\n")

@@ -1,0 +1,64 @@
+"""The closed loop: plant + sensors + motion stack on one tick, with external requests."""
+
+import pytest
+
+from sim_robot.closed_loop import ClosedLoop
+from sim_robot.scenario import load_scenario
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario("paper")
+
+
+def test_a_tick_steps_the_plant_by_the_stacks_period_and_reports_it(paper):
+    loop = ClosedLoop(paper, "mpc")
+    tick = loop.step()
+    assert tick.dt_s == pytest.approx(0.2)
+    assert tick.t_s == pytest.approx(0.2)
+    assert tick.truth is not None and tick.truth.t_s == pytest.approx(tick.t_s)
+    assert loop.status.mode == "tracking"
+
+
+def test_tracking_opens_the_gap_to_the_leader_without_reversing(paper):
+    loop = ClosedLoop(paper, "mpc")
+    speeds = []
+    loop.run(40.0, lambda tick: speeds.append(tick.truth.robot_speed_mps))
+    truth = loop.robot.truth()
+    assert 15.0 < truth.control_distance_m < 27.0
+    assert min(speeds) > -0.02
+
+
+def test_estop_from_outside_cuts_torque_on_the_next_tick(paper):
+    loop = ClosedLoop(paper, "mpc")
+    loop.run(35.0)
+    assert loop.request("estop").accepted
+    tick = loop.step()
+    assert not tick.command.torque_enabled and tick.command.brake
+    assert loop.status.mode == "estop"
+    assert any(e.kind == "mode_changed" for e in tick.events) or loop.status.mode == "estop"
+
+
+def test_runtime_hold_brakes_to_standstill_and_release_resumes(paper):
+    loop = ClosedLoop(paper, "mpc")
+    loop.run(45.0)
+    loop.hold("heartbeat_lost")
+    loop.run(4.0)
+    assert loop.status.mode == "safety_hold"
+    assert abs(loop.robot.truth().robot_speed_mps) < 0.03
+    loop.release_hold("heartbeat_lost")
+    assert loop.status.mode == "tracking"
+
+
+def test_uwb_dropout_in_the_plant_becomes_a_safety_hold(paper):
+    loop = ClosedLoop(paper, "mpc")
+    loop.run(20.0)
+    loop.robot.faults.uwb_dropout(5.0)
+    loop.run(3.0)
+    assert "uwb_lost" in loop.status.holds
+
+
+def test_pid_runs_on_the_same_interface(paper):
+    loop = ClosedLoop(paper, "pid")
+    loop.run(30.0)
+    assert loop.status.controller == "pid" and loop.status.mode == "tracking"
