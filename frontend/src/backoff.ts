@@ -11,7 +11,7 @@ export interface BackoffOptions {
 
 export const DEFAULT_BACKOFF: BackoffOptions = {
   initialMs: 500,
-  maxMs: 10_000,
+  maxMs: 5_000,
   factor: 2,
   jitter: 0.2,
 };

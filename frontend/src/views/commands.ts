@@ -101,18 +101,21 @@ export function buildCommandPanel(container: HTMLElement): void {
       class: "start-form",
       onsubmit: (e: Event) => {
         e.preventDefault();
-        run(() => ({
-          type: "start_session",
-          scenario: scenario.value.trim() || undefined,
-          standard_profile: profile.value as "cn" | "us",
-          route: {
-            highway: highway.value.trim(),
-            direction: direction.value as "up" | "down",
-            start_chainage_m: parseChainage(start.value),
-            length_m: positive(length.value, "length"),
-          },
-          ...(params() ? { params: params()! } : {}),
-        }))();
+        run(() => {
+          const given = params();
+          return {
+            type: "start_session",
+            scenario: scenario.value.trim() || undefined,
+            standard_profile: profile.value as "cn" | "us",
+            route: {
+              highway: highway.value.trim(),
+              direction: direction.value as "up" | "down",
+              start_chainage_m: parseChainage(start.value),
+              length_m: positive(length.value, "length"),
+            },
+            ...(given ? { params: given } : {}),
+          };
+        })();
       },
     },
     field("Scenario", scenario),

@@ -13,8 +13,8 @@ test("reconnect delay doubles from the initial delay", () => {
 });
 
 test("reconnect delay never exceeds the cap, even with jitter", () => {
-  assert.equal(backoffDelayMs(30, noJitter), 10_000);
-  assert.equal(backoffDelayMs(30, DEFAULT_BACKOFF, () => 1), 10_000);
+  assert.equal(backoffDelayMs(30, noJitter), 5_000);
+  assert.equal(backoffDelayMs(30, DEFAULT_BACKOFF, () => 1), 5_000);
 });
 
 test("jitter spreads the delay by the stated fraction around the base", () => {
