@@ -72,7 +72,7 @@ export function renderReadings(body: HTMLElement): void {
       h(
         "tr",
         { class: `verdict-${r.verdict ?? "none"}`, "data-measurement": r.data.measurement },
-        h("td", {}, formatClock(r.t)),
+        // Verdict next to the value: on a narrow tablet the table scrolls, not the verdict.
         h(
           "td",
           { title: r.robot_id },
@@ -80,8 +80,9 @@ export function renderReadings(body: HTMLElement): void {
         ),
         h("td", {}, humanise(r.data.measurement)),
         h("td", { class: "num" }, formatNumber(r.data.value, 2, r.data.unit === "um" ? "µm" : r.data.unit)),
-        h("td", {}, formatChainage(routeChainage(r.data.chainage_m, routeOf(r.data.session_id, redraw)))),
         h("td", { class: "verdict" }, r.verdict ?? "—"),
+        h("td", {}, formatChainage(routeChainage(r.data.chainage_m, routeOf(r.data.session_id, redraw)))),
+        h("td", {}, formatClock(r.t)),
       ),
     ),
   );
