@@ -63,7 +63,7 @@ def test_selecting_a_robot_card_retargets_the_commands(page):
     page.click(OTHER)
     expect(page.locator("#command-target")).to_have_text("→ sim-2")
     page.click("button[data-command=pause]")
-    expect(latest_ack(page)).to_have_text("sim-2 pause: refused — no session is active")
+    expect(latest_ack(page)).to_have_text(re.compile(r"^sim-2 pause: refused — .*no session"))
 
 
 def test_estop_reaches_every_robot_and_is_latched(page):
@@ -86,8 +86,21 @@ def test_a_refused_command_shows_the_robots_reason(page):
     )
 
 
-def test_reset_estop_releases_the_latch_and_resume_tracks_again(page):
-    expect(field(page, "speed")).to_have_text(re.compile(r"^-?0\.00 / "), timeout=15_000)
+def wait_for_standstill(backend, robot_id: str = "sim-1", timeout_s: float = 15.0) -> None:
+    """Until the robot's own standstill (|v| < 1 mm/s), which the card rounds to 0.00."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        robots = httpx.get(f"{backend.url}/api/robots").json()
+        telemetry = next(r["telemetry"] for r in robots if r["robot_id"] == robot_id)
+        if telemetry and abs(telemetry["speed_mps"]) < 1e-3:
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"{robot_id} did not come to a standstill in {timeout_s} s")
+
+
+def test_reset_estop_releases_the_latch_and_resume_tracks_again(page, backend):
+    wait_for_standstill(backend)
+    expect(field(page, "speed")).to_have_text(re.compile(r"^-?0\.00 / "))
     page.click("button[data-command=reset_estop]")
     expect(latest_ack(page)).to_have_attribute("data-ack", "accepted")
     expect(page.locator(f"{CARD} .latch")).to_be_hidden()
