@@ -33,7 +33,14 @@ from robot_api import Mode, Telemetry
 
 log = logging.getLogger("backend.viser_scene")
 
-__all__ = ["MAX_MARKS", "MODE_COLOURS", "TILE_LENGTH_M", "VERDICT_COLOURS", "SceneView"]
+__all__ = [
+    "LINK_LOST_COLOUR",
+    "MAX_MARKS",
+    "MODE_COLOURS",
+    "TILE_LENGTH_M",
+    "VERDICT_COLOURS",
+    "SceneView",
+]
 
 TILE_LENGTH_M = 200.0
 MAX_MARKS = 200
@@ -55,6 +62,7 @@ MODE_COLOURS: dict[Mode, tuple[int, int, int]] = {
     Mode.FAULT: (200, 32, 47),
     Mode.ESTOP: (211, 20, 31),
 }
+LINK_LOST_COLOUR = (60, 60, 60)
 VERDICT_COLOURS: dict[str, tuple[int, int, int]] = {
     "ok": (26, 143, 74),
     "warning": (230, 160, 0),
@@ -171,6 +179,8 @@ class SceneView:
                 self.update(frame["robot_id"], frame["data"])
             elif kind == "record" and frame.get("verdict"):
                 self.mark_reading(frame["robot_id"], frame["data"]["chainage_m"], frame["verdict"])
+            elif kind == "link" and not frame.get("connected"):
+                self.show_link_lost(frame["robot_id"])
         except Exception:  # the view is best effort; the archive and dashboard have the data
             log.warning("3D view skipped a %s frame", frame.get("type"), exc_info=True)
 
@@ -240,6 +250,17 @@ class SceneView:
                 "tiles": sorted(nodes.tiles),
                 "marks": len(nodes.marks),
             }
+
+    def show_link_lost(self, robot_id: str) -> None:
+        """Grey the robot out where it was last seen: the view is not live for it any more."""
+        with self._lock:
+            nodes = self._robots.get(robot_id)
+            if nodes is None:
+                return
+            nodes.body.color = LINK_LOST_COLOUR
+            nodes.mode = None  # the next telemetry frame repaints it
+            nodes.label_text = f"{robot_id} · link lost"
+            nodes.label.text = nodes.label_text
 
     def remove(self, robot_id: str) -> None:
         with self._lock:

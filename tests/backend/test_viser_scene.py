@@ -6,7 +6,13 @@ import httpx
 import pydantic
 import pytest
 
-from backend.viser_scene import MAX_MARKS, MODE_COLOURS, TILE_LENGTH_M, SceneView
+from backend.viser_scene import (
+    LINK_LOST_COLOUR,
+    MAX_MARKS,
+    MODE_COLOURS,
+    TILE_LENGTH_M,
+    SceneView,
+)
 from robot_api import Mode
 
 
@@ -155,3 +161,13 @@ def test_a_new_session_clears_the_previous_sessions_pins(scene):
     scene.mark_reading("sess", 12.0, "warning")
     scene.update("sess", telemetry(session_id="s-b", chainage_m=0.0))
     assert scene.describe("sess")["marks"] == 0
+
+
+def test_a_lost_link_greys_the_robot_until_telemetry_returns(scene):
+    scene.update("link", telemetry(mode="tracking"))
+    scene.on_frame({"type": "link", "robot_id": "link", "connected": False, "boot_id": None})
+    shown = scene.describe("link")
+    assert shown["body_colour"] == LINK_LOST_COLOUR
+    assert shown["label"] == "link · link lost"
+    scene.update("link", telemetry(mode="tracking"))
+    assert scene.describe("link")["body_colour"] == MODE_COLOURS[Mode.TRACKING]
