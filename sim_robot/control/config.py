@@ -78,6 +78,14 @@ class SupervisorConfig:
     cross_at_posts: bool = True
     """A post signal starts an MRAC crossing (Fig. 8). Off: posts are counted and
     tracking goes on, as in the paper's tracking-only simulation (section 4.1)."""
+    panel_length_m: float = 4.0
+    """Splice spacing from the route survey: a panel without a post signal is a missed
+    post, and its joint is crossed all the same."""
+    post_miss_margin_m: float = 0.15
+    """Travel past where the next post signal was due before it counts as missed."""
+    stall_detect_s: float = 0.5
+    stall_speed_gap_mps: float = 0.2
+    """Set-point minus wheel speed above this for ``stall_detect_s``: a stall."""
     inspect_every_n_posts: int = 0
     """Brake for a coating reading after every n-th post crossed (0: never)."""
     uwb_timeout_s: float = 1.0

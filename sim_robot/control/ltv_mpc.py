@@ -8,13 +8,14 @@ banded (bandwidth ~3), so OSQP's LDLᵀ factorisation and each iteration cost O(
 instead of the dense O(N²) Hessian of the condensed form.
 
 A soft upper band keeps the leader from pulling away beyond the target: slack variables
-s_i ≥ 0 with x_i − s_i ≤ max(x_p, x_0) + band, priced W s_i² (a stated soft constraint:
+s_i ≥ 0 with x_i − s_i ≤ x_p + band, priced W s_i² (a stated soft constraint:
 too far is worse than too close, for the UWB link and the line of sight).
 
 Each step only vectors change (``q``, ``l``, ``u``: initial state, the disturbance
 forecast, the previous input, the target); the matrix values change (``Px``/``Ax``,
 same pattern) only when α or β change. The solver is warm-started with the previous
-plan shifted by one step. Every solve's status is checked; a failed solve returns a
+plan shifted by one step. Every solve's status is checked (:data:`_USABLE`); a failed
+solve returns a
 :class:`MpcSolution` with ``success=False`` and the caller applies the fallback
 (:meth:`LtvMpc.fallback_plan`), never an exception in the loop.
 
@@ -217,7 +218,7 @@ class LtvMpc:
         self._l[:N] = self._u[:N] = rhs
         self._l[2 * N], self._u[2 * N] = u_prev - du, u_prev + du
         self._l[2 * N + 1 : 3 * N], self._u[2 * N + 1 : 3 * N] = -du, du
-        self._u[3 * N : 4 * N] = np.maximum(x_p, x0) + self.band
+        self._u[3 * N : 4 * N] = x_p + self.band
         self._solver.update(q=q, l=self._l, u=self._u)
         if self._z_prev is not None:
             y = self._y_prev.reshape(5, N)
@@ -226,7 +227,7 @@ class LtvMpc:
             )
         result = self._solver.solve(raise_error=False)
         status = str(result.info.status)
-        ok = result.info.status_val == osqp.SolverStatus.OSQP_SOLVED and not self.inject_failure
+        ok = result.info.status_val in _USABLE and not self.inject_failure
         if self.inject_failure:
             status = "injected failure"
             self.inject_failure = False
@@ -262,6 +263,13 @@ class LtvMpc:
     def reset(self) -> None:
         """Forget the warm start (after a mode change the old plan is stale)."""
         self._z_prev = self._y_prev = None
+
+
+_USABLE = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
+"""Statuses whose solution is used. "solved inaccurate" met OSQP's relaxed tolerances
+(10× ours); it happens when the band cannot be met (a leader out of reach) and its plan is
+still feasible to the bounds' tolerance. It is reported in the status, not a fallback.
+Everything else (max iterations, infeasible, non-convex, …) is a failure."""
 
 
 def _shift(v: np.ndarray, by: int) -> np.ndarray:

@@ -117,6 +117,8 @@ class MotionStack:
         self._cross_start: tuple[float, float, float] | None = None
         self._lead_travel = 0.0
         self._coating_seen_busy = False
+        self._last_post_odo: float | None = None
+        self._pushing_s = self._dt = 0.0
         self._inspect_started = 0.0
         self.posts_detected = self.joints_crossed = self.retries = self.coating_readings = 0
         self.saturations = 0
@@ -200,7 +202,7 @@ class MotionStack:
         invalid = _invalid_field(m)
         self._t = m.t_s if math.isfinite(m.t_s) else self._t
         dt = 0.0 if self._t_prev is None else max(0.0, self._t - self._t_prev)
-        self._t_prev = self._t
+        self._t_prev, self._dt = self._t, dt
         if invalid is not None:
             self._raise_fault(f"invalid_measurement:{invalid}")
             return self._finish(self._safe_command())
@@ -210,9 +212,11 @@ class MotionStack:
         mode = self.mode
         if m.post_detected:
             self.posts_detected += 1
-            if mode is Mode.TRACKING and self.config.supervisor.cross_at_posts:
-                self._enter_crossing(m, "post_detected")
-                mode = self.mode
+            self._last_post_odo = m.odometry_m
+        cause = self._joint_ahead(m) if mode is Mode.TRACKING else None
+        if cause is not None:
+            self._enter_crossing(m, cause)
+            mode = self.mode
         if mode is Mode.TRACKING:
             cmd = self._track(m)
         elif mode is Mode.CROSSING:
@@ -297,9 +301,38 @@ class MotionStack:
             self._plan_u = step.speed_mps
         return MotionCommand(self._plan_u)
 
+    def _joint_ahead(self, m: Measurements) -> str | None:
+        """Why a crossing must start now, if it must (Fig. 8's post signal, or its backups).
+
+        ``post_detected``: the ultrasonic post signal. ``post_missed``: a panel length of
+        travel without one (a missed echo or a missing post still has its splice).
+        ``stalled``: the wheels lag the set-point by more than the speed loop ever does
+        (the climbing hub spins, the body stands) — the robot is against a step it was
+        not told about.
+        """
+        sup = self.config.supervisor
+        if not sup.cross_at_posts:
+            return None
+        if m.post_detected:
+            return "post_detected"
+        if self._last_post_odo is None:
+            self._last_post_odo = m.odometry_m
+        if m.odometry_m - self._last_post_odo > sup.panel_length_m + sup.post_miss_margin_m:
+            self._last_post_odo += sup.panel_length_m  # where the missed signal belonged
+            return "post_missed"
+        pushing = (
+            self._cmd.speed_mps - m.wheel_speed_mps > sup.stall_speed_gap_mps
+            and m.motor_current_a > self.config.mrac.stall_current_a
+        )
+        self._pushing_s = self._pushing_s + self._dt if pushing else 0.0
+        if self._pushing_s >= sup.stall_detect_s:
+            self._pushing_s = 0.0
+            return "stalled"
+        return None
+
     def _enter_crossing(self, m: Measurements, cause: str) -> None:
-        self._transition("post_detected" if cause == "post_detected" else cause, cause)
-        self.crossing.start(m.wheel_speed_mps, m.odometry_m)
+        self._transition("post_detected", cause)
+        self.crossing.start(m.wheel_speed_mps, m.odometry_m, stalled=cause == "stalled")
         self._cross_start = (self._t, m.odometry_m, self.observer.d_mps)
         self._lead_travel = 0.0
         self._interrupted_crossing = True
@@ -310,7 +343,9 @@ class MotionStack:
             self._restart_crossing = False
             self.crossing.start(m.wheel_speed_mps, m.odometry_m)
         self._lead_travel += max(self.observer.d_mps, 0.0) * dt
-        out = self.crossing.step(m.wheel_speed_mps, m.imu_accel_mps2, m.odometry_m, m.overcurrent)
+        out = self.crossing.step(
+            m.wheel_speed_mps, m.imu_accel_mps2, m.odometry_m, m.overcurrent, m.motor_current_a
+        )
         for kind, fields in out.notes:
             self._emit(kind, **fields)
             if kind == "crossing_retry":

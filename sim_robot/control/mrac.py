@@ -80,6 +80,10 @@ class MracConfig:
     """EMA weight of the wheel speed in e (the climbing hub's slip spikes it)."""
     stall_speed_mps: float = 0.03
     stall_steps: int = 25
+    stall_speed_gap_mps: float = 0.2
+    stall_current_a: float = 15.0
+    """Both drives' current above this with the wheels lagging: the FOC is winding up
+    against a step (the drivers trip at 18 A sustained)."""
     brake_decel_mps2: float = 1.0
     backoff_clearance_m: float = 0.2
     """Backing off after a stall goes this far behind the point of the jump."""
@@ -122,11 +126,13 @@ class MracCrossing:
         self.failures = 0
         self.saturations = 0
 
-    def start(self, speed_mps: float, odometry_m: float) -> None:
-        """Begin at a post, from the current measured speed."""
+    def start(self, speed_mps: float, odometry_m: float, stalled: bool = False) -> None:
+        """Begin at a post, from the current measured speed; ``stalled``: the robot is
+        already pressed against a step it met unannounced, so it backs off first."""
         self.failures = 0
         self._begin_approach(speed_mps, odometry_m)
-        self.start_odometry_m = odometry_m
+        if stalled:
+            self.phase, self.m, self.jump_odometry_m = "backoff", 0.0, odometry_m
 
     def _begin_approach(self, speed_mps: float, odometry_m: float) -> None:
         c = self.config
@@ -147,13 +153,19 @@ class MracCrossing:
         return self.y_r
 
     def step(
-        self, speed_mps: float, accel_mps2: float, odometry_m: float, overcurrent: bool
+        self,
+        speed_mps: float,
+        accel_mps2: float,
+        odometry_m: float,
+        overcurrent: bool,
+        current_a: float = 0.0,
     ) -> CrossingOutput:
         """One crossing control step from the measured speed, acceleration and odometry."""
         c = self.config
         self.k += 1
         out = CrossingOutput(0.0, False, self.phase)
         if self.phase in ("approach", "hold", "accelerate"):
+            self._current_a = current_a
             self._track(speed_mps, accel_mps2, odometry_m, overcurrent, out)
         elif self.phase == "brake":
             self.m = max(0.0, self.m - c.brake_decel_mps2 * c.dt)
@@ -226,10 +238,9 @@ class MracCrossing:
             self.phase, self.k, self._slow = "accelerate", 0, 0
             self.y_r, self.theta, self.v_f = 0.0, 0.0, 0.0
             self._note_retry(out, "accelerate")
-        elif self.jump_odometry_m is None:
-            self._begin_approach(0.0, odometry_m)
-            self._note_retry(out, "approach")
         else:
+            if self.jump_odometry_m is None:  # stalled before any jump: the step is here
+                self.jump_odometry_m = odometry_m
             self.phase = "backoff"
 
     def _note_retry(self, out: CrossingOutput, phase: str) -> None:
@@ -237,8 +248,14 @@ class MracCrossing:
         out.notes.append(("crossing_retry", fields))
 
     def _stalled(self, v: float, overcurrent: bool) -> bool:
-        self._slow = self._slow + 1 if abs(v) < self.config.stall_speed_mps else 0
-        return overcurrent or (self.phase != "approach" and self._slow >= self.config.stall_steps)
+        """Overcurrent, or standing still, or the wheels far behind the set-point at
+        near-peak current (the climbing hub spins while the body stands) for
+        ``stall_steps``."""
+        c = self.config
+        still = abs(v) < c.stall_speed_mps and self.phase != "approach"
+        lagging = self.m - v > c.stall_speed_gap_mps and self._current_a > c.stall_current_a
+        self._slow = self._slow + 1 if still or lagging else 0
+        return overcurrent or self._slow >= c.stall_steps
 
     def _fail(self, out: CrossingOutput, reason: str, v: float) -> None:
         self.failures += 1

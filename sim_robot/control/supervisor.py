@@ -8,7 +8,8 @@ that every row is reachable and no other transition ever happens.
 Modes:
     idle         at standstill, brake on, waiting for ``start``
     tracking     LTV-MPC (or the PID baseline) follows the leader
-    obstacle_crossing  MRAC takes the robot over a guardrail joint (after a post signal)
+    obstacle_crossing  MRAC takes the robot over a guardrail joint (after a post signal,
+                 a panel without one, or a stall against an unannounced step)
     braking_for_inspection  brake to standstill and take a coating-gauge reading
     paused       the operator paused: brake to standstill and hold
     safety_hold  brake and hold because of a cause the robot cannot ignore: the console

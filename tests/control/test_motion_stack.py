@@ -10,9 +10,12 @@ from sim_robot.control.interfaces import Measurements
 from sim_robot.control.motion_stack import MotionStack
 from tests.utils.control_plant import ToyPlant, run_stack
 
+_NO_CROSSING = ControlConfig(supervisor=SupervisorConfig(cross_at_posts=False))
 
-def _started(controller="mpc", **plant):
-    stack, p = MotionStack(controller=controller), ToyPlant(**plant)
+
+def _started(controller="mpc", config=_NO_CROSSING, **plant):
+    """A started stack; by default on a rail without joints (no crossings)."""
+    stack, p = MotionStack(config, controller=controller), ToyPlant(**plant)
     stack.step(p.measure())
     assert stack.request("start").accepted
     return stack, p
@@ -130,7 +133,7 @@ def test_every_transition_is_an_event_with_its_cause():
 
 
 def test_posts_start_a_crossing_and_joints_are_crossed():
-    stack, p = _started(post_spacing_m=4.0)
+    stack, p = _started(config=ControlConfig(), post_spacing_m=4.0)
     run_stack(stack, p, 120.0)
     s = stack.status
     assert s.posts_detected >= 10

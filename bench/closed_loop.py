@@ -1,0 +1,41 @@
+"""A closed-loop hour on the demo scenario: plant, sensors, motion stack, no I/O."""
+
+from __future__ import annotations
+
+import collections
+import time
+
+from sim_robot.closed_loop import ClosedLoop
+from sim_robot.scenario import load_scenario
+
+NAME = "closed-loop"
+SUMMARY = "one simulated hour of the demo scenario (LTV-MPC + MRAC on the plant), wall time"
+NOTES = """\
+`ClosedLoop(demo, "mpc", keep_truth=False)` stepped for 3600 simulated seconds: the stack
+ticks at the MPC's Δt = 0.2 s while tracking and at 20 ms while crossing a joint or
+stopping (the plant sub-steps finely near joints by itself). The demo rail has a splice
+every 4 m, so most of the hour is spent in crossings at the fine tick; `tick_share_crossing`
+says how many ticks that is. `realtime_factor` = sim_seconds / wall_seconds."""
+
+SIM_S = 3600.0
+
+
+def run() -> dict:
+    loop = ClosedLoop(load_scenario("demo"), "mpc", keep_truth=False)
+    modes: collections.Counter[str] = collections.Counter()
+    t0 = time.perf_counter()
+    ticks = loop.run(SIM_S, lambda _tick: modes.update((loop.stack.mode.value,)))
+    wall = time.perf_counter() - t0
+    status = loop.status
+    return {
+        "sim_seconds": loop.t_s,
+        "wall_seconds": wall,
+        "realtime_factor": loop.t_s / wall,
+        "ticks": ticks,
+        "tick_share_crossing": modes["obstacle_crossing"] / ticks,
+        "joints_crossed": status.joints_crossed,
+        "posts_detected": status.posts_detected,
+        "crossing_retries": status.crossing_retries,
+        "mpc_fallbacks": status.mpc_fallbacks,
+        "final_mode": status.mode,
+    }
