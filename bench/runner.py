@@ -72,7 +72,7 @@ def run_one(name: str, module: ModuleType) -> dict:
         "benchmark": name,
         **figures,
         "machine": machine(),
-        "date": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "date": dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "command": f"python -m bench {name}",
     }
 
