@@ -27,7 +27,9 @@ export function formatNumber(
   unit = "",
 ): string {
   if (value == null || !Number.isFinite(value)) return "—";
-  return unit ? `${value.toFixed(digits)} ${unit}` : value.toFixed(digits);
+  // A value that rounds to zero reads 0.00, never -0.00.
+  const text = Math.abs(value) < 0.5 * 10 ** -digits ? (0).toFixed(digits) : value.toFixed(digits);
+  return unit ? `${text} ${unit}` : text;
 }
 
 /** State of charge 0..1 → `87 %`. */

@@ -5,6 +5,7 @@ import { byId } from "./dom";
 import { LiveSocket, type LinkState } from "./live";
 import { store } from "./state";
 import { liveUrl } from "./urls";
+import { renderAlarms } from "./views/alarms";
 import { ArchiveView } from "./views/archive";
 import { buildCommandPanel, buildEstop, renderCommandTarget } from "./views/commands";
 import { OPEN_SESSION, renderEvents, renderReadings } from "./views/logs";
@@ -86,8 +87,10 @@ function main(): void {
   const events = byId("events");
   const readings = byId("readings");
   const plot = byId<HTMLCanvasElement>("plot");
+  const alarms = byId("alarms");
   store.subscribe(() => {
     renderLink();
+    renderAlarms(alarms);
     renderRobots(robots);
     renderCommandTarget();
     renderEvents(events);

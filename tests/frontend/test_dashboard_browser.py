@@ -75,6 +75,12 @@ def test_estop_reaches_every_robot_and_is_latched(page):
     expect(page.locator(f"{OTHER} .latch")).to_be_visible()
     expect(field(page, "mode")).to_have_text("estop")
     expect(page.locator("#events li[data-event='estop']").first).to_be_visible()
+    # The e-stop events are alarms: they stay in the alarm bar until dismissed.
+    alarms = page.locator("#alarms")
+    expect(alarms).to_contain_text("ALARM sim-")
+    expect(alarms).to_contain_text("estop")
+    page.click("#alarm-dismiss")
+    expect(alarms).to_be_hidden()
 
 
 def test_a_refused_command_shows_the_robots_reason(page):
@@ -100,7 +106,7 @@ def wait_for_standstill(backend, robot_id: str = "sim-1", timeout_s: float = 15.
 
 def test_reset_estop_releases_the_latch_and_resume_tracks_again(page, backend):
     wait_for_standstill(backend)
-    expect(field(page, "speed")).to_have_text(re.compile(r"^-?0\.00 / "))
+    expect(field(page, "speed")).to_have_text(re.compile(r"^0\.00 / "))
     page.click("button[data-command=reset_estop]")
     expect(latest_ack(page)).to_have_attribute("data-ack", "accepted")
     expect(page.locator(f"{CARD} .latch")).to_be_hidden()

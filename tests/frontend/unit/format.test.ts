@@ -48,6 +48,8 @@ test("numbers keep their unit and show a dash when missing", () => {
   assert.equal(formatNumber(0.4567, 2, "m/s"), "0.46 m/s");
   assert.equal(formatNumber(null, 2, "m/s"), "—");
   assert.equal(formatPercent(0.874), "87 %");
+  assert.equal(formatNumber(-0.0004, 2, "m/s"), "0.00 m/s");
+  assert.equal(formatNumber(-0.006, 2), "-0.01");
 });
 
 test("road chainage converts back to odometry in either direction", () => {

@@ -1,0 +1,40 @@
+// The alarm bar: alarms and faults stay on screen, under the top bar, until the
+// operator dismisses them; an event log line scrolls away, an alarm must not.
+import { h } from "../dom";
+import { formatClock, humanise } from "../format";
+import { store, type EventEntry } from "../state";
+
+const LOUD = new Set(["alarm", "fault"]);
+const dismissed = new WeakSet<EventEntry>();
+let drawnHead: EventEntry | undefined;
+let drawnCount = -1;
+
+export function renderAlarms(bar: HTMLElement): void {
+  const open = store.events.filter((e) => LOUD.has(e.data.severity ?? "info") && !dismissed.has(e));
+  if (store.events[0] === drawnHead && open.length === drawnCount) return;
+  drawnHead = store.events[0];
+  drawnCount = open.length;
+  bar.hidden = open.length === 0;
+  if (open.length === 0) {
+    bar.replaceChildren();
+    return;
+  }
+  const latest = open[0];
+  bar.replaceChildren(
+    h("strong", {}, `${(latest.data.severity ?? "alarm").toUpperCase()} ${latest.robot_id}`),
+    h("span", {}, ` ${formatClock(latest.t)} ${humanise(latest.data.event)} — ${latest.data.message}`),
+    ...(open.length > 1 ? [h("span", { class: "more" }, ` (+${open.length - 1} more)`)] : []),
+    h(
+      "button",
+      {
+        type: "button",
+        id: "alarm-dismiss",
+        onclick: () => {
+          for (const e of open) dismissed.add(e);
+          store.changed();
+        },
+      },
+      open.length > 1 ? "Dismiss all" : "Dismiss",
+    ),
+  );
+}
