@@ -38,6 +38,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.archive = archive
         app.state.hub = hub
         app.state.fleet = fleet
+        app.state.scene = scene
         fleet.start()
         log.info("backend up with %d robot(s), archive %s", len(fleet.links), archive.dialect)
         try:

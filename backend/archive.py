@@ -221,31 +221,20 @@ class Archive:
     async def session(self, session_id: str) -> dict[str, Any]:
         return _jsonable(asdict(await self._read(db.get_session, self.engine, session_id)))
 
-    async def measurements(self, session_id: str, **filters: Any) -> dict[str, Any]:
+    async def measurements(self, session_id: str, **query: Any) -> dict[str, Any]:
+        """One keyset page; ``query`` is :func:`inspection_db.find_measurements`'s filters."""
         await self.session(session_id)  # 404 for an unknown session, not an empty page
-        page = await self._read(
-            db.find_measurements,
-            self.engine,
-            session_id,
-            kind=filters["kind"],
-            verdict=filters["verdict"],
-            chainage_min_m=filters["chainage_min"],
-            chainage_max_m=filters["chainage_max"],
-            post_min=filters["post_min"],
-            post_max=filters["post_max"],
-            after=filters["after"],
-            limit=filters["limit"],
-        )
+        page = await self._read(db.find_measurements, self.engine, session_id, **query)
         return {"data": [_jsonable(asdict(r)) for r in page.items], "next": page.next_cursor}
 
-    async def measurements_csv(self, session_id: str) -> Iterator[str]:
-        """Every measurement of the session as CSV lines, read page by page."""
+    async def measurements_csv(self, session_id: str, **filters: Any) -> Iterator[str]:
+        """Every measurement the filters select, as CSV lines, read page by page."""
         await self.session(session_id)
         pages: list[list[db.MeasurementRow]] = []
         after = None
         while True:
             page = await self._read(
-                db.find_measurements, self.engine, session_id, after=after, limit=1000
+                db.find_measurements, self.engine, session_id, **filters, after=after, limit=1000
             )
             pages.append(page.items)
             if page.next_cursor is None:

@@ -12,7 +12,15 @@ from backend.fleet import Fleet
 from backend.live_hub import LiveHub
 from backend.settings import Settings
 
-__all__ = ["ArchiveDep", "FleetDep", "HubDep", "Operator", "SettingsDep"]
+__all__ = [
+    "ArchiveDep",
+    "FleetDep",
+    "HubDep",
+    "MaybeOperator",
+    "Operator",
+    "SettingsDep",
+    "unauthorized",
+]
 
 
 def _settings(request: Request) -> Settings:
@@ -37,21 +45,34 @@ ArchiveDep = Annotated[Archive, Depends(_archive)]
 HubDep = Annotated[LiveHub, Depends(_hub)]
 
 
-def _operator(
+def _signed_in_operator(
     settings: SettingsDep,
     authorization: Annotated[str | None, Header()] = None,
     x_operator_name: Annotated[str | None, Header(max_length=64)] = None,
-) -> str:
-    """The operator's name for the audit log, once the bearer token checks out."""
+) -> str | None:
+    """The operator's name for the audit log if the bearer token checks out, else None."""
     expected = settings.operator_token.get_secret_value()
     scheme, _, token = (authorization or "").partition(" ")
     if scheme.lower() != "bearer" or not hmac.compare_digest(token.encode(), expected.encode()):
-        raise HTTPException(
-            status.HTTP_401_UNAUTHORIZED,
-            "missing or invalid operator token",
-            headers={"WWW-Authenticate": "Bearer"},
-        )
+        return None
     return (x_operator_name or "operator").strip() or "operator"
 
 
+def unauthorized() -> HTTPException:
+    return HTTPException(
+        status.HTTP_401_UNAUTHORIZED,
+        "missing or invalid operator token",
+        headers={"WWW-Authenticate": "Bearer"},
+    )
+
+
+def _operator(operator: Annotated[str | None, Depends(_signed_in_operator)]) -> str:
+    if operator is None:
+        raise unauthorized()
+    return operator
+
+
 Operator = Annotated[str, Depends(_operator)]
+"""The signed-in operator; 401 without a valid token."""
+MaybeOperator = Annotated[str | None, Depends(_signed_in_operator)]
+"""The signed-in operator, or None: only the e-stop accepts that."""

@@ -60,10 +60,6 @@ class Settings(BaseSettings):
                 raise ValueError(f"{name} is a placeholder; set a real secret for {self.env}")
         return self
 
-    @property
-    def viser_url(self) -> str:
-        return self.viser_public_url or f"http://{self.viser_host}:{self.viser_port}"
-
 
 @lru_cache
 def get_settings() -> Settings:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 
 from backend.deps import ArchiveDep, FleetDep, SettingsDep
 
@@ -21,5 +21,10 @@ async def health(archive: ArchiveDep, fleet: FleetDep) -> dict:
 
 
 @router.get("/viser")
-def viser(settings: SettingsDep) -> dict:
-    return {"url": settings.viser_url if settings.viser_enabled else None}
+def viser(request: Request, settings: SettingsDep) -> dict:
+    """Where the browser loads the 3D view: the public URL if set, else the port Viser bound
+    (it moves to the next free port when the configured one is taken)."""
+    scene = request.app.state.scene
+    if scene is None:
+        return {"url": None}
+    return {"url": settings.viser_public_url or f"http://{settings.viser_host}:{scene.port}"}

@@ -5,10 +5,10 @@ from __future__ import annotations
 import uuid
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, HTTPException, status
+from fastapi import APIRouter, Body, HTTPException, Request, status
 from pydantic import ValidationError
 
-from backend.deps import ArchiveDep, FleetDep, Operator
+from backend.deps import ArchiveDep, FleetDep, MaybeOperator, unauthorized
 from backend.errors import RobotUnreachable, UnknownRobot
 from robot_api import Ack, EStop, StartSession, describe_command_error, parse_command
 
@@ -33,17 +33,25 @@ def get_robot(robot_id: str, fleet: FleetDep) -> dict[str, Any]:
 @router.post("/{robot_id}/commands")
 async def send_command(
     robot_id: str,
-    operator: Operator,
+    request: Request,
+    signed_in: MaybeOperator,
     fleet: FleetDep,
     archive: ArchiveDep,
     body: Annotated[dict[str, Any], Body()],
 ) -> dict[str, Any]:
     """Validate, audit, forward; answer with the robot's ack.
 
+    Every command needs the operator token except the e-stop: it can only make the robot
+    safer, so anyone on the crew's network may press it (audited with their address).
+
     The e-stop goes to the robot *before* its audit row is written: the archive
     may be busy committing a batch, and nothing may stand between an operator's
     e-stop and the robot. Every other command is audited first, then sent.
     """
+    if signed_in is None and body.get("type") != "estop":
+        raise unauthorized()
+    client = request.client.host if request.client else "unknown"
+    operator = signed_in or f"no-token@{client}"
     try:
         link = fleet.get(robot_id)
     except UnknownRobot as exc:

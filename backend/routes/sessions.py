@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, HTTPException, Query, status
+from fastapi import APIRouter, Depends, HTTPException, Query, status
 from fastapi.responses import StreamingResponse
 
 from backend.archive import NotFound
@@ -42,30 +43,42 @@ async def get_session(session_id: str, archive: ArchiveDep) -> dict:
         raise _404(exc) from exc
 
 
+@dataclass(frozen=True)
+class MeasurementFilters:
+    """The filters of a session's measurements, shared by the JSON pages and the CSV export."""
+
+    kind: Kind | None = None
+    verdict: Verdict | None = None
+    chainage_min: float | None = None
+    chainage_max: float | None = None
+    post_min: Annotated[int | None, Query(ge=0)] = None
+    post_max: Annotated[int | None, Query(ge=0)] = None
+
+    def as_query(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "verdict": self.verdict,
+            "chainage_min_m": self.chainage_min,
+            "chainage_max_m": self.chainage_max,
+            "post_min": self.post_min,
+            "post_max": self.post_max,
+        }
+
+
+Filters = Annotated[MeasurementFilters, Depends()]
+
+
 @router.get("/{session_id}/measurements")
 async def list_measurements(
     session_id: str,
     archive: ArchiveDep,
-    kind: Kind | None = None,
-    verdict: Verdict | None = None,
-    chainage_min: float | None = None,
-    chainage_max: float | None = None,
-    post_min: Annotated[int | None, Query(ge=0)] = None,
-    post_max: Annotated[int | None, Query(ge=0)] = None,
+    filters: Filters,
     limit: Annotated[int, Query(ge=1, le=1000)] = 100,
     after: str | None = None,
 ) -> dict:
     try:
         return await archive.measurements(
-            session_id,
-            kind=kind,
-            verdict=verdict,
-            chainage_min=chainage_min,
-            chainage_max=chainage_max,
-            post_min=post_min,
-            post_max=post_max,
-            limit=limit,
-            after=after,
+            session_id, **filters.as_query(), limit=limit, after=after
         )
     except NotFound as exc:
         raise _404(exc) from exc
@@ -74,9 +87,12 @@ async def list_measurements(
 
 
 @router.get("/{session_id}/measurements.csv")
-async def measurements_csv(session_id: str, archive: ArchiveDep) -> StreamingResponse:
+async def measurements_csv(
+    session_id: str, archive: ArchiveDep, filters: Filters
+) -> StreamingResponse:
+    """The measurements the same filters select, every page of them, as CSV."""
     try:
-        rows = await archive.measurements_csv(session_id)
+        rows = await archive.measurements_csv(session_id, **filters.as_query())
     except NotFound as exc:
         raise _404(exc) from exc
     return StreamingResponse(

@@ -114,6 +114,13 @@ def test_csv_export_has_a_header_and_every_measurement(backend):
     assert {r["verdict"] for r in rows if r["kind"] == "plate_thickness"} == {"ok", "fail"}
 
 
+def test_csv_export_honours_the_same_filters_as_the_pages(backend):
+    reply = get(backend, "/api/sessions/S1/measurements.csv", verdict="fail")
+    rows = list(csv.DictReader(io.StringIO(reply.text)))
+    assert sorted(int(r["post_number"]) for r in rows) == sorted(THIN_POSTS)
+    assert get(backend, "/api/sessions/S1/measurements.csv", kind="bogus").status_code == 422
+
+
 def test_per_post_table_has_one_row_per_post_with_its_worst_verdict(backend):
     posts = get(backend, "/api/sessions/S1/posts").json()["data"]
     assert [p["post_number"] for p in posts] == list(range(1, POSTS + 1))

@@ -38,7 +38,7 @@ def stored_measurements(backend: BackendProcess, session_id: str) -> int:
 
 
 def test_commands_need_the_operator_token(backend):
-    reply = httpx.post(f"{backend.url}/api/robots/R1/commands", json={"type": "estop"}, timeout=5)
+    reply = httpx.post(f"{backend.url}/api/robots/R1/commands", json={"type": "pause"}, timeout=5)
     assert reply.status_code == 401
     assert reply.json()["detail"] == "missing or invalid operator token"
 
@@ -88,6 +88,11 @@ def test_session_started_through_backend_reaches_the_archive_and_estop_reaches_r
     assert refused["status"] == "refused"
     assert "e-stop" in refused["reason"]
 
+    # Anyone on the crew's network may press the e-stop, token or not; it is audited.
+    anonymous = httpx.post(f"{backend.url}/api/robots/R1/commands", json={"type": "estop"})
+    assert anonymous.status_code == 200
+    assert anonymous.json()["ack"]["status"] == "accepted"
+
 
 def test_every_operator_command_is_audited_with_the_robots_answer(backend):
     """Runs after the session test above: start, estop and the refused resume are on record."""
@@ -107,5 +112,6 @@ def test_every_operator_command_is_audited_with_the_robots_answer(backend):
     assert bool(by_command["estop"].accepted) is True
     assert bool(by_command["resume"].accepted) is False
     assert "e-stop" in by_command["resume"].reason
-    assert {row.issued_by for row in rows} == {"operator"}
+    assert {row.issued_by for row in rows} == {"operator", "no-token@127.0.0.1"}
+    assert [r.command for r in rows if r.issued_by != "operator"] == ["estop"]
     assert "heartbeat" not in by_command

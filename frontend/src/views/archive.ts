@@ -135,7 +135,7 @@ export class ArchiveView {
     const postMin = h("input", { name: "post_min", type: "number", min: 0, placeholder: "post ≥", style: "width:6em" });
     const postMax = h("input", { name: "post_max", type: "number", min: 0, placeholder: "post ≤", style: "width:6em" });
     const base = `/api/sessions/${encodeURIComponent(sessionId)}`;
-    const csv = h("a", { class: "button", id: "csv-link", href: `${base}/measurements.csv`, download: `${sessionId}.csv` }, "Download CSV (whole session)");
+    const csv = h("a", { class: "button", id: "csv-link", href: `${base}/measurements.csv`, download: `${sessionId}.csv` }, "Download CSV");
     const body = h("tbody", {});
     const more = h("button", { type: "button", hidden: true }, "Load more");
     const message = h("p", { class: "error", hidden: true });
@@ -166,6 +166,7 @@ export class ArchiveView {
         message.hidden = false;
         return;
       }
+      csv.setAttribute("href", `${base}/measurements.csv${query(f)}`); // what the table shows
       try {
         const res = await api.get<{ data: MeasurementRow[]; next: string | null }>(
           `${base}/measurements${query({ ...f, limit: 100, after: append ? next : null })}`,
