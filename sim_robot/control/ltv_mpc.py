@@ -8,7 +8,8 @@ banded (bandwidth ~3), so OSQP's LDLᵀ factorisation and each iteration cost O(
 instead of the dense O(N²) Hessian of the condensed form.
 
 A soft upper band keeps the leader from pulling away beyond the target: slack variables
-s_i ≥ 0 with x_i − s_i ≤ x_p + band, priced W s_i² (a stated soft constraint:
+s_i ≥ 0 with x_i − s_i ≤ x_p + band (+ any excess of x_0 beyond it over 0.5 m), priced
+W s_i² (a stated soft constraint:
 too far is worse than too close, for the UWB link and the line of sight).
 
 Each step only vectors change (``q``, ``l``, ``u``: initial state, the disturbance
@@ -95,6 +96,7 @@ class LtvMpc:
         self.N, self.dt = N, dt
         self.weights = weights or MpcWeights()
         self.v_min, self.v_max, self.a_max, self.band = v_min, v_max, a_max, band
+        self.band_relax = 0.5
         self._iu = np.arange(N) * 3  # positions of u_0..u_{N-1} in z
         self._ix = self._iu + 1  # positions of x_1..x_N in z
         self._is = self._iu + 2  # positions of s_1..s_N in z
@@ -218,7 +220,12 @@ class LtvMpc:
         self._l[:N] = self._u[:N] = rhs
         self._l[2 * N], self._u[2 * N] = u_prev - du, u_prev + du
         self._l[2 * N + 1 : 3 * N], self._u[2 * N + 1 : 3 * N] = -du, du
-        self._u[3 * N : 4 * N] = x_p + self.band
+        # A leader out of reach (x far above the band) would need slacks growing to tens of
+        # metres, which stalls ADMM; beyond `band_relax` the band follows x0 instead, so
+        # the slack the QP carries is at most `band_relax`.
+        self._u[3 * N : 4 * N] = (
+            x_p + self.band + max(0.0, x0 - x_p[0] - self.band - self.band_relax)
+        )
         self._solver.update(q=q, l=self._l, u=self._u)
         if self._z_prev is not None:
             y = self._y_prev.reshape(5, N)

@@ -14,14 +14,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 
 from sim_robot.control.config import ControlConfig
 from sim_robot.control.events import ControlEvent
 from sim_robot.control.geometry import arc_length_ratio
 from sim_robot.control.interfaces import Measurements, MotionCommand
+from sim_robot.control.joint_watch import JointWatch
 from sim_robot.control.mrac import MracCrossing
 from sim_robot.control.observer import LeaderObserver
+from sim_robot.control.stack_status import RequestResult, StackStatus, invalid_field
 from sim_robot.control.stopping import ControlledStop
 from sim_robot.control.supervisor import Mode, Supervisor
 from sim_robot.control.tracking import LeaderPreview, MpcTracking, PidTracking
@@ -32,47 +33,6 @@ CONTROLLERS = ("mpc", "pid")
 OPERATOR_REQUESTS = ("start", "pause", "resume", "stop", "estop", "reset_estop", "reset_fault")
 _DEFERRED_IN_CROSSING = ("pause", "stop", "hold")
 _ON_THE_JOINT = ("hold", "accelerate")
-
-
-@dataclass(frozen=True, slots=True)
-class RequestResult:
-    accepted: bool
-    reason: str | None = None
-    """Why it was refused; for a deferred request, when it will apply."""
-
-
-@dataclass(frozen=True, slots=True)
-class StackStatus:
-    """Telemetry snapshot after the last tick (SI units)."""
-
-    t_s: float
-    mode: str
-    controller: str
-    speed_cmd_mps: float
-    torque_enabled: bool
-    brake: bool
-    control_distance_est_m: float | None
-    control_distance_sigma_m: float | None
-    control_distance_target_m: float
-    leader_speed_est_mps: float | None
-    range_m: float | None
-    alpha: float
-    rho: float
-    mpc_status: str | None
-    mpc_iterations: int
-    mpc_solve_time_s: float
-    mpc_fallbacks: int
-    crossing_phase: str | None
-    crossing_reference_mps: float | None
-    crossing_failures: int
-    posts_detected: int
-    joints_crossed: int
-    crossing_retries: int
-    coating_readings: int
-    holds: tuple[str, ...]
-    fault_cause: str | None
-    pending: tuple[str, ...]
-    saturations: int
 
 
 class MotionStack:
@@ -94,6 +54,7 @@ class MotionStack:
             dataclasses.replace(self.config.mrac, v_max=self.config.mpc.v_max)
         )
         self.stopper = ControlledStop(self.config.supervisor)
+        self.joint_watch = JointWatch(self.config)
         self._events: list[ControlEvent] = []
         self._t = 0.0
         self._t_prev: float | None = None
@@ -117,8 +78,7 @@ class MotionStack:
         self._cross_start: tuple[float, float, float] | None = None
         self._lead_travel = 0.0
         self._coating_seen_busy = False
-        self._last_post_odo: float | None = None
-        self._pushing_s = self._dt = 0.0
+
         self._inspect_started = 0.0
         self.posts_detected = self.joints_crossed = self.retries = self.coating_readings = 0
         self.saturations = 0
@@ -199,10 +159,10 @@ class MotionStack:
     # ------------------------------------------------------------------ the tick
     def step(self, m: Measurements) -> MotionCommand:
         """One control tick: estimate, supervise, command."""
-        invalid = _invalid_field(m)
+        invalid = invalid_field(m)
         self._t = m.t_s if math.isfinite(m.t_s) else self._t
         dt = 0.0 if self._t_prev is None else max(0.0, self._t - self._t_prev)
-        self._t_prev, self._dt = self._t, dt
+        self._t_prev = self._t
         if invalid is not None:
             self._raise_fault(f"invalid_measurement:{invalid}")
             return self._finish(self._safe_command())
@@ -212,8 +172,12 @@ class MotionStack:
         mode = self.mode
         if m.post_detected:
             self.posts_detected += 1
-            self._last_post_odo = m.odometry_m
-        cause = self._joint_ahead(m) if mode is Mode.TRACKING else None
+        if mode is Mode.TRACKING:
+            cause = self.joint_watch.cause(m, self._cmd.speed_mps, dt)
+        else:
+            cause = None
+            if m.post_detected:
+                self.joint_watch.note_post(m.odometry_m)
         if cause is not None:
             self._enter_crossing(m, cause)
             mode = self.mode
@@ -300,35 +264,6 @@ class MotionStack:
                     return self._safe_command()
             self._plan_u = step.speed_mps
         return MotionCommand(self._plan_u)
-
-    def _joint_ahead(self, m: Measurements) -> str | None:
-        """Why a crossing must start now, if it must (Fig. 8's post signal, or its backups).
-
-        ``post_detected``: the ultrasonic post signal. ``post_missed``: a panel length of
-        travel without one (a missed echo or a missing post still has its splice).
-        ``stalled``: the wheels lag the set-point by more than the speed loop ever does
-        (the climbing hub spins, the body stands) — the robot is against a step it was
-        not told about.
-        """
-        sup = self.config.supervisor
-        if not sup.cross_at_posts:
-            return None
-        if m.post_detected:
-            return "post_detected"
-        if self._last_post_odo is None:
-            self._last_post_odo = m.odometry_m
-        if m.odometry_m - self._last_post_odo > sup.panel_length_m + sup.post_miss_margin_m:
-            self._last_post_odo += sup.panel_length_m  # where the missed signal belonged
-            return "post_missed"
-        pushing = (
-            self._cmd.speed_mps - m.wheel_speed_mps > sup.stall_speed_gap_mps
-            and m.motor_current_a > self.config.mrac.stall_current_a
-        )
-        self._pushing_s = self._pushing_s + self._dt if pushing else 0.0
-        if self._pushing_s >= sup.stall_detect_s:
-            self._pushing_s = 0.0
-            return "stalled"
-        return None
 
     def _enter_crossing(self, m: Measurements, cause: str) -> None:
         self._transition("post_detected", cause)
@@ -504,22 +439,3 @@ class MotionStack:
             pending=tuple(self._pending),
             saturations=self.saturations + self.crossing.saturations,
         )
-
-
-_FINITE_FIELDS = (
-    "t_s",
-    "wheel_speed_mps",
-    "odometry_m",
-    "imu_accel_mps2",
-    "lateral_distance_m",
-    "curvature_1pm",
-)
-
-
-def _invalid_field(m: Measurements) -> str | None:
-    for name in _FINITE_FIELDS:
-        if not math.isfinite(getattr(m, name)):
-            return name
-    if m.lateral_distance_m <= 0:
-        return "lateral_distance_m"
-    return None

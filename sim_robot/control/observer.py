@@ -20,11 +20,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from sim_robot.control.geometry import control_distance_from_range
 
 __all__ = ["LeaderObserver", "ObserverConfig"]
+
+
+def _diag(*values: float) -> list[list[float]]:
+    return [[v if i == c else 0.0 for c in range(3)] for i, v in enumerate(values)]
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,8 +66,8 @@ class LeaderObserver:
     def __init__(self, config: ObserverConfig | None = None, d_prior_mps: float = 0.0) -> None:
         self.config = config or ObserverConfig()
         self.d_prior_mps = d_prior_mps
-        self.s = np.zeros(3)
-        self.P = np.diag([1e4, 1.0, 0.25])
+        self.s = [0.0, 0.0, 0.0]
+        self.P = _diag(1e4, 1.0, 0.25)
         self.initialised = False
         self.outliers = 0
         self.clipped = 0
@@ -87,7 +89,7 @@ class LeaderObserver:
 
     @property
     def x_sigma_m(self) -> float:
-        return math.sqrt(max(self.P[0, 0], 0.0))
+        return math.sqrt(max(self.P[0][0], 0.0))
 
     def predict(self, dt_s: float, robot_speed_mps: float, alpha: float = 0.0) -> None:
         """Propagate over dt (discretised eq. 14 with β = −1, the robot's own rail)."""
@@ -97,11 +99,16 @@ class LeaderObserver:
         j = c.manoeuvre_jerk_mps3 if self._manoeuvre > 0 else c.leader_jerk_sigma_mps3
         self._manoeuvre = max(0, self._manoeuvre - 1)
         h = dt_s
-        F = np.array([[1.0 - alpha * h, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
-        self.s = F @ self.s
-        self.s[0] -= h * robot_speed_mps
-        G = np.array([h**3 / 6.0, 0.5 * h * h, h])
-        self.P = F @ self.P @ F.T + np.outer(G, G) * j * j
+        F = ((1.0 - alpha * h, h, 0.5 * h * h), (0.0, 1.0, h), (0.0, 0.0, 1.0))
+        x, d, a = self.s
+        self.s = [F[0][0] * x + h * d + F[0][2] * a - h * robot_speed_mps, d + h * a, a]
+        G = (h**3 / 6.0, 0.5 * h * h, h)
+        P, q = self.P, j * j
+        FP = [[sum(F[i][k] * P[k][c] for k in range(3)) for c in range(3)] for i in range(3)]
+        self.P = [
+            [sum(FP[i][k] * F[c][k] for k in range(3)) + q * G[i] * G[c] for c in range(3)]
+            for i in range(3)
+        ]
         self._bound_d()
 
     def correct(self, range_m: float, lateral_distance_m: float, curvature_1pm: float) -> bool:
@@ -116,12 +123,12 @@ class LeaderObserver:
         gain = range_m / max(x_meas, c.x_floor_m)
         r = (c.range_sigma_m * gain) ** 2
         if not self.initialised:
-            self.s = np.array([x_meas, self.d_prior_mps, 0.0])
-            self.P = np.diag([r, 1.0, 0.25])
+            self.s = [x_meas, self.d_prior_mps, 0.0]
+            self.P = _diag(r, 1.0, 0.25)
             self.initialised = True
             return True
         innovation = x_meas - self.s[0]
-        S = self.P[0, 0] + r
+        S = self.P[0][0] + r
         nis = innovation * innovation / S
         if nis > c.outlier_nis and self._large == 0:
             self.outliers += 1
@@ -130,9 +137,10 @@ class LeaderObserver:
         self._large = self._large + 1 if nis > c.manoeuvre_nis else 0
         if self._large >= c.manoeuvre_samples:
             self._manoeuvre = 5 * c.manoeuvre_samples
-        K = self.P[:, 0] / S
-        self.s = self.s + K * innovation
-        self.P = self.P - np.outer(K, self.P[0, :])
+        P = self.P
+        K = [P[i][0] / S for i in range(3)]
+        self.s = [self.s[i] + K[i] * innovation for i in range(3)]
+        self.P = [[P[i][c] - K[i] * P[0][c] for c in range(3)] for i in range(3)]
         self._bound_d()
         return True
 
