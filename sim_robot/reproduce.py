@@ -32,6 +32,7 @@ __all__ = [
     "record_tracking",
     "reproduce",
     "tracking_metrics",
+    "tracking_only",
 ]
 
 PAPER = {
@@ -175,7 +176,8 @@ def curved(scenario_name: str = "paper", radius_m: float = 400.0) -> Scenario:
             "direction": "left",
         }
     ]
-    return scenario_from_mapping(data, name=f"{scenario_name}-curve-{radius_m:g}m")
+    data["name"] = f"{scenario_name}-curve-{radius_m:g}m"
+    return scenario_from_mapping(data, name=data["name"])
 
 
 def tracking_study(scenario: Scenario, *, quick: bool = False) -> dict:
@@ -238,7 +240,8 @@ def crossing_scenario(seed: int, length_m: float, base: str = "paper-crossing") 
     data["seed"] = seed
     data["route"]["length_m"] = length_m
     data["leader"].update(profile="constant", cruise_speed_mps=0.6, start_offset_m=25.0)
-    return scenario_from_mapping(data, name=f"{base}-{seed}")
+    data["name"] = f"{base}-{seed}"
+    return scenario_from_mapping(data, name=data["name"])
 
 
 def _crossing_run(args: tuple[int, float]) -> dict:

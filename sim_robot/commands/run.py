@@ -11,9 +11,9 @@ import time
 import numpy as np
 
 from sim_robot.closed_loop import ClosedLoop
-from sim_robot.control.config import ControlConfigError
+from sim_robot.control.config import ControlConfig, ControlConfigError
 from sim_robot.control.motion_stack import CONTROLLERS
-from sim_robot.reproduce import DEFINITIONS, TrackingTrace, tracking_metrics
+from sim_robot.reproduce import DEFINITIONS, TrackingTrace, tracking_metrics, tracking_only
 from sim_robot.scenario import ScenarioError, load_scenario
 
 NAME = "run"
@@ -26,13 +26,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, help="simulated seconds (default: scenario's)")
     parser.add_argument("--seed", type=int, help="override the scenario's seed")
     parser.add_argument("--preview", action="store_true", help="share the leader's plan")
+    parser.add_argument(
+        "--tracking-only",
+        action="store_true",
+        help="no crossings at posts (the paper's section-4.1 set-up)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def main(args: argparse.Namespace) -> int:
     try:
         scenario = load_scenario(args.scenario)
-        loop = ClosedLoop(scenario, args.controller, args.seed, leader_preview=args.preview)
+        config = ControlConfig.from_mapping(scenario.control)
+        if args.tracking_only:
+            config = tracking_only(config)
+        loop = ClosedLoop(
+            scenario, args.controller, args.seed, control=config, leader_preview=args.preview
+        )
     except (ScenarioError, ControlConfigError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
