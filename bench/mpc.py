@@ -2,8 +2,9 @@
 
 One receding-horizon problem, N = 300, Δt = 0.2 s: Q (x − x_p)² + R (d − u)² +
 T (u_k − u_{k−1})² + W s² with x_{k+1} = x_k + Δt (d_k − u_k), 0 ≤ u ≤ 0.95, the soft band
-x − s ≤ x_p + 0.05. The inputs of each step (x₀, d, u_prev) come from a closed loop on
-the integrator plant with the paper's periodic leader, the same sequence for all three.
+x − s ≤ x_p + 0.05 (following x₀ beyond 0.1 m of excess). The inputs of each step
+(x₀, d, u_prev) come from a closed loop on the integrator plant with the paper's periodic
+leader, the same sequence for all three.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ warm start. do-mpc: the same model as a discrete do-mpc model (`set_rterm` for T
 as a soft nonlinear constraint, which do-mpc prices linearly) solved by IPOPT, its default.
 Baselines get fewer steps (their per-step time is long); medians are compared."""
 
-_N, _DT, _XP, _VMAX, _BAND = 300, 0.2, 25.0, 0.95, 0.05
+_N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=300.0)
 
 
@@ -35,7 +36,7 @@ def _leader(t: float) -> float:
 
 
 def _ours(steps: int) -> tuple[list[float], list[tuple[float, float, float]]]:
-    mpc = LtvMpc(N=_N, dt=_DT, weights=_W, v_min=0.0, v_max=_VMAX, band=_BAND)
+    mpc = LtvMpc(N=_N, dt=_DT, weights=_W, v_min=0.0, v_max=_VMAX, band=_BAND, band_relax=_RELAX)
     x, u, times, inputs = 0.0, 0.0, [], []
     for k in range(steps):
         d = _leader(k * _DT)
@@ -72,7 +73,8 @@ def _cvxpy(inputs) -> list[float]:
     prob = cp.Problem(cp.Minimize(cost), cons)
     times = []
     for xv, dv, uv in inputs:
-        x0.value, d.value, up.value, ub.value = xv, dv, uv, max(_XP, xv) + _BAND
+        band_ub = _XP + _BAND + max(0.0, xv - _XP - _BAND - _RELAX)
+        x0.value, d.value, up.value, ub.value = xv, dv, uv, band_ub
         t0 = time.perf_counter()
         prob.solve(solver=cp.OSQP, warm_start=True, eps_abs=1e-4, eps_rel=1e-3)
         times.append(time.perf_counter() - t0)

@@ -38,6 +38,9 @@ class MpcConfig:
     W: float = 300.0
     """Price of exceeding the upper band x_p + band (per m² and per m, see ltv_mpc)."""
     band_m: float = 0.05
+    band_relax_m: float = 0.1
+    """Beyond this much excess of the present x over the band, the band follows x (a leader
+    out of reach): keeps the slacks small, which keeps ADMM fast."""
     v_min: float = 0.0
     """The robot does not reverse while tracking (the splice steps are one-way); the
     paper's ±1 m/s bound is available by setting −1."""
@@ -111,6 +114,7 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "mpc.T": (1e-6, 1e8),
     "mpc.W": (0.0, 1e8),
     "mpc.band_m": (0.0, 100.0),
+    "mpc.band_relax_m": (0.0, 100.0),
     "mpc.v_min": (-2.0, 0.0),
     "mpc.v_max": (0.05, 2.0),
     "mpc.a_max": (0.01, 5.0),

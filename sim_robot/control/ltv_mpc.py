@@ -8,7 +8,7 @@ banded (bandwidth ~3), so OSQP's LDLᵀ factorisation and each iteration cost O(
 instead of the dense O(N²) Hessian of the condensed form.
 
 A soft upper band keeps the leader from pulling away beyond the target: slack variables
-s_i ≥ 0 with x_i − s_i ≤ x_p + band (+ any excess of x_0 beyond it over 0.5 m), priced
+s_i ≥ 0 with x_i − s_i ≤ x_p + band (+ any excess of x_0 beyond it over band_relax), priced
 W s_i² (a stated soft constraint:
 too far is worse than too close, for the UWB link and the line of sight).
 
@@ -82,6 +82,7 @@ class LtvMpc:
         v_max: float = 1.0,
         a_max: float = 0.5,
         band: float = 0.1,
+        band_relax: float = 0.1,
         eps: float = 1e-4,
         max_iter: int = 4000,
     ) -> None:
@@ -96,7 +97,7 @@ class LtvMpc:
         self.N, self.dt = N, dt
         self.weights = weights or MpcWeights()
         self.v_min, self.v_max, self.a_max, self.band = v_min, v_max, a_max, band
-        self.band_relax = 0.5
+        self.band_relax = band_relax
         self._iu = np.arange(N) * 3  # positions of u_0..u_{N-1} in z
         self._ix = self._iu + 1  # positions of x_1..x_N in z
         self._is = self._iu + 2  # positions of s_1..s_N in z

@@ -46,6 +46,7 @@ class MpcTracking:
             dt=c.dt,
             weights=MpcWeights(Q=c.Q, R=c.R, T=c.T, W=c.W),
             band=c.band_m,
+            band_relax=c.band_relax_m,
             v_min=c.tracking_v_min,
             v_max=c.tracking_v_max,
             a_max=c.a_max,
