@@ -19,11 +19,16 @@ from robot_api.commands import (
     SetParams,
     StartSession,
     Stop,
-    describe_command_error,
     parse_command,
 )
 from robot_api.common import Mode
-from robot_api.errors import CLOSE_BAD_MESSAGE, CLOSE_TOO_LARGE, CLOSE_UNAUTHORIZED, ErrorBody
+from robot_api.errors import (
+    CLOSE_BAD_MESSAGE,
+    CLOSE_TOO_LARGE,
+    CLOSE_UNAUTHORIZED,
+    ErrorBody,
+    describe_validation_error,
+)
 from robot_api.events import Event, EventKind, Severity
 from robot_api.records import UNITS, InspectionRecord, MeasurementKind
 from robot_api.stream import (
@@ -76,7 +81,7 @@ __all__ = [
     "StreamAck",
     "Telemetry",
     "TelemetryEnvelope",
-    "describe_command_error",
+    "describe_validation_error",
     "parse_command",
     "parse_envelope",
 ]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field, TypeAdapter, ValidationError
+from pydantic import Field, TypeAdapter
 
 from robot_api.common import Identifier, WireModel
 
@@ -27,7 +27,6 @@ __all__ = [
     "SetParams",
     "StartSession",
     "Stop",
-    "describe_command_error",
     "parse_command",
 ]
 
@@ -150,23 +149,3 @@ def parse_command(data: bytes | str | dict) -> Command:
     if isinstance(data, dict):
         return _command_adapter.validate_python(data)
     return _command_adapter.validate_json(data)
-
-
-_COMMAND_TAGS = frozenset(CommandType.__args__)
-
-
-def describe_command_error(exc: ValidationError) -> str:
-    """``params.speed_max_mps: Input should be ...`` for each error, as the 422 detail.
-
-    The union's tag is dropped from each path (the sender knows which type it sent), and an
-    unknown or missing ``type`` is reported on ``type`` itself.
-    """
-    parts = []
-    for err in exc.errors(include_url=False):
-        loc = [str(p) for p in err["loc"]]
-        if err["type"] in ("union_tag_invalid", "union_tag_not_found"):
-            loc = ["type"]
-        elif loc and loc[0] in _COMMAND_TAGS:
-            loc = loc[1:]
-        parts.append(f"{'.'.join(loc) or 'body'}: {err['msg']}")
-    return "; ".join(parts)

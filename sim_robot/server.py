@@ -19,7 +19,7 @@ import uuid
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
-from typing import Annotated, Literal, get_args
+from typing import Annotated, Literal
 
 from fastapi import Depends, FastAPI, Request, WebSocket
 from fastapi.exceptions import RequestValidationError
@@ -33,10 +33,10 @@ from robot_api import (
     CLOSE_TOO_LARGE,
     CLOSE_UNAUTHORIZED,
     PATH_PREFIX,
-    CommandType,
     ErrorBody,
     RobotInfo,
     StreamAck,
+    describe_validation_error,
     parse_command,
 )
 from sim_robot.clock import ClockError, ScaledClock
@@ -138,22 +138,6 @@ class ClockRequest(BaseModel):
     paused: bool | None = None
 
 
-def _describe(exc: ValidationError) -> str:
-    """``field.path: message`` for every error, without the union's tag in the path."""
-    parts = []
-    for err in exc.errors(include_url=False):
-        loc = list(err["loc"])
-        if err["type"] in ("union_tag_invalid", "union_tag_not_found"):
-            loc = ["type"]
-        elif loc and isinstance(loc[0], str) and loc[0] in _COMMAND_TAGS:
-            loc = loc[1:]
-        parts.append(f"{'.'.join(str(p) for p in loc) or 'body'}: {err['msg']}")
-    return "; ".join(parts)
-
-
-_COMMAND_TAGS = frozenset(get_args(CommandType))
-
-
 def _token_ok(settings: RobotSettings, presented: str | None) -> bool:
     expected = settings.token.get_secret_value().encode()
     return presented is not None and hmac.compare_digest(presented.encode(), expected)
@@ -240,7 +224,7 @@ def create_app(node: RobotNode) -> FastAPI:
         try:
             command = parse_command(data)
         except ValidationError as exc:
-            raise ApiError(422, "invalid_command", _describe(exc)) from exc
+            raise ApiError(422, "invalid_command", describe_validation_error(exc)) from exc
         future = node.loop.call(lambda rt: rt.handle(command))
         ack = await asyncio.wait_for(asyncio.wrap_future(future), ACK_TIMEOUT_S)
         log.log(
@@ -356,6 +340,8 @@ async def _receive(node: RobotNode, ws: WebSocket) -> None:
         try:
             ack = StreamAck.model_validate_json(frame)
         except ValidationError as exc:
-            await _close(ws, CLOSE_BAD_MESSAGE, f"not a StreamAck: {_describe(exc)}")
+            await _close(
+                ws, CLOSE_BAD_MESSAGE, f"not a StreamAck: {describe_validation_error(exc)}"
+            )
             return
         node.outbox.ack(ack.boot_id, ack.seq)  # done before the next frame is read

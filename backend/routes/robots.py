@@ -10,7 +10,7 @@ from pydantic import ValidationError
 
 from backend.deps import ArchiveDep, FleetDep, MaybeOperator, unauthorized
 from backend.errors import RobotUnreachable, UnknownRobot
-from robot_api import Ack, EStop, StartSession, describe_command_error, parse_command
+from robot_api import Ack, EStop, StartSession, describe_validation_error, parse_command
 
 router = APIRouter(prefix="/api/robots", tags=["robots"])
 
@@ -65,7 +65,7 @@ async def send_command(
     try:
         command = parse_command(fields)
     except ValidationError as exc:
-        raise HTTPException(422, describe_command_error(exc)) from exc
+        raise HTTPException(422, describe_validation_error(exc)) from exc
     if isinstance(command, StartSession) and command.route is None:
         raise HTTPException(422, "route: the console needs the route to archive the session")
 

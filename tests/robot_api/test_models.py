@@ -140,7 +140,7 @@ def test_envelope_of_unknown_kind_is_rejected():
 def test_command_errors_read_as_field_paths_without_the_union_tag():
     with pytest.raises(ValidationError) as err:
         parse_command({"type": "set_params", "command_id": "c", "params": {"horizon_steps": 5}})
-    assert robot_api.describe_command_error(err.value).startswith("params.horizon_steps: ")
+    assert robot_api.describe_validation_error(err.value).startswith("params.horizon_steps: ")
     with pytest.raises(ValidationError) as err:
         parse_command({"type": "fly", "command_id": "c"})
-    assert robot_api.describe_command_error(err.value).startswith("type: ")
+    assert robot_api.describe_validation_error(err.value).startswith("type: ")
