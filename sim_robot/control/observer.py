@@ -99,16 +99,23 @@ class LeaderObserver:
         j = c.manoeuvre_jerk_mps3 if self._manoeuvre > 0 else c.leader_jerk_sigma_mps3
         self._manoeuvre = max(0, self._manoeuvre - 1)
         h = dt_s
-        F = ((1.0 - alpha * h, h, 0.5 * h * h), (0.0, 1.0, h), (0.0, 0.0, 1.0))
-        x, d, a = self.s
-        self.s = [F[0][0] * x + h * d + F[0][2] * a - h * robot_speed_mps, d + h * a, a]
-        G = (h**3 / 6.0, 0.5 * h * h, h)
-        P, q = self.P, j * j
-        FP = [[sum(F[i][k] * P[k][c] for k in range(3)) for c in range(3)] for i in range(3)]
-        self.P = [
-            [sum(FP[i][k] * F[c][k] for k in range(3)) + q * G[i] * G[c] for c in range(3)]
-            for i in range(3)
-        ]
+        f, h2 = 1.0 - alpha * h, 0.5 * h * h
+        x, d, acc = self.s
+        self.s = [f * x + h * d + h2 * acc - h * robot_speed_mps, d + h * acc, acc]
+        # P' = F P Fᵀ + j² G Gᵀ, F = [[f, h, h²/2], [0, 1, h], [0, 0, 1]], written out:
+        # this runs every tick, and 3×3 numpy calls cost more than the arithmetic.
+        (a, b, c), (_, dd, e), (_, _, g) = self.P
+        r00, r01, r02 = f * a + h * b + h2 * c, f * b + h * dd + h2 * e, f * c + h * e + h2 * g
+        r11, r12 = dd + h * e, e + h * g
+        g0, g1, g2 = h * h2 / 3.0, h2, h
+        q = j * j
+        p00 = r00 * f + r01 * h + r02 * h2 + q * g0 * g0
+        p01 = r01 + r02 * h + q * g0 * g1
+        p02 = r02 + q * g0 * g2
+        p11 = r11 + r12 * h + q * g1 * g1
+        p12 = r12 + q * g1 * g2
+        p22 = g + q * g2 * g2
+        self.P = [[p00, p01, p02], [p01, p11, p12], [p02, p12, p22]]
         self._bound_d()
 
     def correct(self, range_m: float, lateral_distance_m: float, curvature_1pm: float) -> bool:
