@@ -228,12 +228,16 @@ class MotionStack:
         valid = m.uwb_range_m is not None and math.isfinite(m.uwb_range_m) and m.uwb_range_m > 0
         self._range = m.uwb_range_m if valid else None
         if valid:
+            # A run of good ranges starts after a gap longer than the loss timeout; ticks
+            # without a fresh range are normal (the module ranges slower than we tick).
+            gap = math.inf if self._last_uwb_t is None else self._t - self._last_uwb_t
+            if self._uwb_good_since is None or gap > sup.uwb_timeout_s:
+                self._uwb_good_since = self._t
             obs.correct(m.uwb_range_m, D, m.curvature_1pm)
             self._last_uwb_t = self._t
-            self._uwb_good_since = self._t if self._uwb_good_since is None else self._uwb_good_since
-        else:
-            self._uwb_good_since = None
         lost = self._last_uwb_t is None or self._t - self._last_uwb_t > sup.uwb_timeout_s
+        if lost:
+            self._uwb_good_since = None
         if lost and "uwb_lost" not in self._holds and self.mode in (Mode.TRACKING, Mode.CROSSING):
             self.hold("uwb_lost")
         elif (

@@ -106,6 +106,19 @@ def test_uwb_loss_holds_and_valid_ranges_release_the_hold():
     assert "hold_raised" in kinds and "hold_released" in kinds
 
 
+def test_uwb_hold_is_released_when_ranges_return_at_a_rate_below_the_tick_rate():
+    """The UWB module ranges at 10 Hz while the stack ticks faster in a hold: ticks without a
+    fresh range are normal and must not restart the clock of the recovery."""
+    stack, p = _started(uwb_rate_hz=10.0)
+    run_stack(stack, p, 60.0)
+    p.uwb_ok = False
+    run_stack(stack, p, 3.0)
+    assert stack.mode.value == "safety_hold"
+    p.uwb_ok = True
+    run_stack(stack, p, 3.0)
+    assert stack.mode.value == "tracking"
+
+
 def test_heartbeat_hold_from_the_runtime_blocks_resume_until_released():
     stack, p = _started()
     run_stack(stack, p, 20.0)

@@ -52,12 +52,15 @@ class ToyPlant:
     v: float = 0.0
     a: float = 0.0
     uwb_ok: bool = True
+    uwb_rate_hz: float | None = None
+    """Ranges arrive at this rate (the stack ticks faster); None: a range every tick."""
 
     def __post_init__(self) -> None:
         self.rng = np.random.default_rng(self.seed)
         self._next_post = self.post_spacing_m if self.post_spacing_m else math.inf
         self._post_flag = False
         self._coating_until = -1.0
+        self._next_range_t = 0.0
         self.stalled = False
         self.joints_passed = 0
 
@@ -96,10 +99,13 @@ class ToyPlant:
 
     def measure(self) -> Measurements:
         y = math.hypot(self.x, self.D) + self.rng.normal(0, self.range_sigma_m)
+        fresh = self.uwb_ok and (self.uwb_rate_hz is None or self.t >= self._next_range_t - 1e-9)
+        if fresh and self.uwb_rate_hz:
+            self._next_range_t = self.t + 1.0 / self.uwb_rate_hz
         flag, self._post_flag = self._post_flag, False
         return Measurements(
             t_s=self.t,
-            uwb_range_m=y if self.uwb_ok else None,
+            uwb_range_m=y if fresh else None,
             wheel_speed_mps=self.v,
             odometry_m=self.robot_m,
             imu_accel_mps2=self.a,
