@@ -86,6 +86,10 @@ class SupervisorConfig:
     post, and its joint is crossed all the same."""
     post_miss_margin_m: float = 0.15
     """Travel past where the next post signal was due before it counts as missed."""
+    mid_panel_fraction: float = 0.75
+    """A post more than (1 − this) of a panel from the splice phase is a mid-panel post
+    (reinforced stretches put posts every 2 m, splices stay 4 m apart): it is counted and
+    tracking goes on without a crossing (see ``joint_watch``)."""
     stall_detect_s: float = 0.5
     stall_speed_gap_mps: float = 0.2
     """Set-point minus wheel speed above this for ``stall_detect_s``: a stall."""
@@ -107,6 +111,7 @@ class SupervisorConfig:
 
 
 _BOUNDS: dict[str, tuple[float, float]] = {
+    "supervisor.mid_panel_fraction": (0.55, 0.95),
     "mpc.N": (2, 2000),
     "mpc.dt": (0.01, 2.0),
     "mpc.Q": (0.0, 1e6),

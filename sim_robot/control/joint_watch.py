@@ -5,6 +5,13 @@ past where the next signal was due without one (a missed echo, or a missing post
 its splice). ``stalled``: the wheels lag the set-point by more than the speed loop ever does,
 at near-peak current (the climbing hub spins, the body stands) — the robot is against a step
 it was not told about, and the crossing starts with a back-off.
+
+Reinforced stretches put a post every 2 m, but the splices stay one panel apart. Posts alone
+cannot tell which is which, but a crossing that met its step can: the post that started it
+stands at a splice. Later posts are placed by odometry against that anchor, modulo the panel
+length; one nearer the middle of a panel than ``mid_panel_fraction`` allows is counted and
+not crossed, so the robot slows for the joints only. Until a step is felt (a road of 0 mm
+splices, a session's first posts) every post is taken for a splice, as in Fig. 8.
 """
 
 from __future__ import annotations
@@ -20,15 +27,24 @@ class JointWatch:
         self.config = config
         self._last_post_odo: float | None = None
         self._pushing_s = 0.0
+        self._splice_anchor_odo: float | None = None
+        """Odometry of a post where a crossing met its step: a known splice."""
+        self._crossing_post_odo: float | None = None
+        """Odometry of the post that started the crossing under way, if a post did."""
+        self.mid_panel_posts = 0
 
     def cause(self, m: Measurements, last_cmd_mps: float, dt: float) -> str | None:
         """Call every tracking tick; the reason to start a crossing now, or None."""
         sup = self.config.supervisor
-        if m.post_detected:
+        splice = m.post_detected and self._at_splice(m.odometry_m)
+        if splice:
             self._last_post_odo = m.odometry_m
+        elif m.post_detected:
+            self.mid_panel_posts += 1
         if not sup.cross_at_posts:
             return None
-        if m.post_detected:
+        self._crossing_post_odo = m.odometry_m if splice else None
+        if splice:
             return "post_detected"
         if self._last_post_odo is None:
             self._last_post_odo = m.odometry_m
@@ -47,4 +63,21 @@ class JointWatch:
 
     def note_post(self, odometry_m: float) -> None:
         """A post signal outside tracking (e.g. during a crossing) still re-anchors."""
-        self._last_post_odo = odometry_m
+        if self._at_splice(odometry_m):
+            self._last_post_odo = odometry_m
+
+    def crossing_done(self, outcome: str) -> None:
+        """A crossing that met its step (``crossed``) anchors the splice phase at its post."""
+        if outcome == "crossed" and self._crossing_post_odo is not None:
+            self._splice_anchor_odo = self._crossing_post_odo
+        self._crossing_post_odo = None
+
+    def _at_splice(self, odometry_m: float) -> bool:
+        """Whether a post here stands at a splice, not mid-panel (see ``mid_panel_fraction``)."""
+        if self._splice_anchor_odo is None:
+            return True
+        sup = self.config.supervisor
+        panel = sup.panel_length_m
+        phase = (odometry_m - self._splice_anchor_odo) % panel
+        off_splice = min(phase, panel - phase)  # 0 at a splice, panel / 2 mid-panel
+        return off_splice <= (1.0 - sup.mid_panel_fraction) * panel

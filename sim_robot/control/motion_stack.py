@@ -320,6 +320,7 @@ class MotionStack:
             return
         if outcome == "crossed":
             self.joints_crossed += 1
+        self.joint_watch.crossing_done(outcome)
         n = self.config.supervisor.inspect_every_n_posts
         inspect = n > 0 and self.posts_detected % n == 0
         self._transition("crossed_inspect" if inspect else "crossed", outcome)

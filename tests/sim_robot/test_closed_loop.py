@@ -1,9 +1,11 @@
 """The closed loop: plant + sensors + motion stack on one tick, with external requests."""
 
+import tomllib
+
 import pytest
 
 from sim_robot.closed_loop import ClosedLoop
-from sim_robot.scenario import load_scenario
+from sim_robot.scenario import SCENARIO_DIR, load_scenario, scenario_from_mapping
 
 
 @pytest.fixture(scope="module")
@@ -62,3 +64,34 @@ def test_pid_runs_on_the_same_interface(paper):
     loop = ClosedLoop(paper, "pid")
     loop.run(30.0)
     assert loop.status.controller == "pid" and loop.status.mode == "tracking"
+
+
+def test_tracking_resumes_after_a_uwb_dropout_in_the_plant(paper):
+    loop = ClosedLoop(paper, "mpc")
+    loop.run(20.0)
+    loop.robot.faults.uwb_dropout(3.0)
+    loop.run(4.0)
+    assert loop.status.mode == "safety_hold"
+    loop.run(4.0)
+    assert loop.status.mode in ("tracking", "obstacle_crossing")
+    assert "uwb_lost" not in loop.status.holds
+
+
+def test_on_a_reinforced_stretch_only_the_splice_posts_are_crossed():
+    """Posts every 2 m, splices every 4 m with real steps: once a crossing has felt a step,
+    the mid-panel posts are counted and passed without slowing down."""
+    data = tomllib.loads((SCENARIO_DIR / "demo.toml").read_text())
+    data["route"].update(reinforced=[[12000.0, 12200.0]], joint_step_mm=[2.0, 5.0])
+    data["route"].pop("curves", None)
+    loop = ClosedLoop(scenario_from_mapping(data), "mpc")
+    crossings = []
+    loop.run(150.0, lambda tick: crossings.extend(
+        e for e in tick.events if e.kind == "crossing_completed"
+    ))  # fmt: skip
+    reached = loop.robot.truth().robot_chainage_m
+    splices = [j for j in loop.robot.route.joints if j.position_m < reached - 0.5]
+    assert len(splices) >= 10
+    assert loop.status.joints_crossed == len(splices)
+    assert len(crossings) <= len(splices) + 1  # at most one before the phase is known
+    assert loop.stack.joint_watch.mid_panel_posts >= len(splices) - 2
+    assert loop.status.mode != "fault"
