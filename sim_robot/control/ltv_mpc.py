@@ -124,6 +124,11 @@ class LtvMpc:
         )
         self._z_prev: np.ndarray | None = None
         self._y_prev: np.ndarray | None = None
+        # Buffers reused every step: the per-step work is a few vector writes, no allocation.
+        self._q = np.zeros(3 * N)
+        self._z_warm = np.empty(3 * N)
+        self._y_warm = np.empty(5 * N)
+        self._horizon = {name: np.empty(N) for name in ("d", "x_p", "alpha", "beta")}
         self.last: MpcSolution | None = None
         self.inject_failure = False
         """Test hook: the next solve reports failure (fallback tests, benchmarks)."""
@@ -201,24 +206,25 @@ class LtvMpc:
         target control distance; scalars are held constant over the horizon.
         """
         N, dt, w = self.N, self.dt, self.weights
-        d = np.broadcast_to(np.asarray(d, float), (N,))
-        x_p = np.broadcast_to(np.asarray(x_p, float), (N,))
-        alpha = np.broadcast_to(np.asarray(alpha, float), (N,))
-        beta = np.broadcast_to(np.asarray(beta, float), (N,))
+        d = self._over_horizon("d", d)
+        x_p = self._over_horizon("x_p", x_p)
+        alpha = self._over_horizon("alpha", alpha)
+        beta = self._over_horizon("beta", beta)
         u_prev = min(max(u_prev, self.v_min), self.v_max)
         if not (np.array_equal(alpha, self._alpha) and np.array_equal(beta, self._beta)):
             self._alpha, self._beta = alpha.copy(), beta.copy()
             self._solver.update(Px=self._p_values(alpha, beta), Ax=self._a_values(alpha, beta))
-        q = np.empty(3 * N)
+        q = self._q
         q_u = 2 * w.R * beta * d
         q_u[0] += -2 * w.R * beta[0] * alpha[0] * x0 - 2 * w.T * u_prev
         q_x = -2 * w.Q * x_p
         q_x[:-1] += -2 * w.R * alpha[1:] * d[1:]
-        q[self._iu], q[self._ix], q[self._is] = q_u, q_x, 0.0
-        rhs = d * dt
+        q[self._iu], q[self._ix] = q_u, q_x  # the slacks' entries stay 0
+        rhs = self._l[:N]
+        np.multiply(d, dt, out=rhs)
         rhs[0] += (1 - alpha[0] * dt) * x0
         du = self.a_max * dt
-        self._l[:N] = self._u[:N] = rhs
+        self._u[:N] = rhs
         self._l[2 * N], self._u[2 * N] = u_prev - du, u_prev + du
         self._l[2 * N + 1 : 3 * N], self._u[2 * N + 1 : 3 * N] = -du, du
         # A leader out of reach (x far above the band) would need slacks growing to tens of
@@ -229,10 +235,13 @@ class LtvMpc:
         )
         self._solver.update(q=q, l=self._l, u=self._u)
         if self._z_prev is not None:
-            y = self._y_prev.reshape(5, N)
-            self._solver.warm_start(
-                x=_shift(self._z_prev, 3), y=np.concatenate([_shift(b, 1) for b in y])
-            )
+            # The previous plan advanced one step, its last step repeated; the same for
+            # each of the five constraint blocks' duals.
+            z, zw = self._z_prev, self._z_warm
+            zw[:-3], zw[-3:] = z[3:], z[-3:]
+            y, yw = self._y_prev.reshape(5, N), self._y_warm.reshape(5, N)
+            yw[:, :-1], yw[:, -1] = y[:, 1:], y[:, -1]
+            self._solver.warm_start(x=zw, y=self._y_warm)
         result = self._solver.solve(raise_error=False)
         status = str(result.info.status)
         ok = result.info.status_val in _USABLE and not self.inject_failure
@@ -254,6 +263,17 @@ class LtvMpc:
         )
         self.last = sol
         return sol
+
+    def _over_horizon(self, name: str, value: np.ndarray | float) -> np.ndarray:
+        """``value`` for each of the N steps: a scalar is held constant (in a reused buffer)."""
+        out = self._horizon[name]
+        if np.ndim(value) == 0:
+            out.fill(value)
+            return out
+        array = np.asarray(value, float)
+        if array.shape != (self.N,):
+            raise ValueError(f"{name}: expected a scalar or {self.N} values, got {array.shape}")
+        return array
 
     def fallback_plan(self, u_prev: float, steps_since_solve: int) -> tuple[float, str]:
         """The safe input when a solve failed: the stated fallback, and its name.
@@ -278,11 +298,6 @@ _USABLE = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURA
 (10× ours); it happens when the band cannot be met (a leader out of reach) and its plan is
 still feasible to the bounds' tolerance. It is reported in the status, not a fallback.
 Everything else (max iterations, infeasible, non-convex, …) is a failure."""
-
-
-def _shift(v: np.ndarray, by: int) -> np.ndarray:
-    """The previous plan advanced by one step, its last step repeated."""
-    return np.concatenate([v[by:], v[-by:]])
 
 
 def _csc_with_slots(rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]):
