@@ -57,9 +57,22 @@ def main(argv: list[str] | None = None) -> int:
         robots.append({"robot_id": robot_id, "url": f"http://127.0.0.1:{port}", "token": token})
         procs.append(
             subprocess.Popen(
-                [python, "-m", "sim_robot", "serve", "--port", str(port), "--robot-id", robot_id,
-                 "--scenario", args.scenario, "--speed", str(args.speed),
-                 "--outbox", str(args.data_dir / f"{robot_id}.outbox.sqlite")],
+                [
+                    python,
+                    "-m",
+                    "sim_robot",
+                    "serve",
+                    "--port",
+                    str(port),
+                    "--robot-id",
+                    robot_id,
+                    "--scenario",
+                    args.scenario,
+                    "--speed",
+                    str(args.speed),
+                    "--outbox",
+                    str(args.data_dir / f"{robot_id}.outbox.sqlite"),
+                ],
                 cwd=ROOT,
                 env=os.environ | {"SIM_ROBOT_TOKEN": token},
             )
