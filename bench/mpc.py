@@ -25,7 +25,9 @@ only `q`, `l`, `u` updated per step, warm-started with the shifted plan. CVXPY: 
 QP written with `cp.Parameter`s (DPP, so it compiles once) solved by the same OSQP with
 warm start. do-mpc: the same model as a discrete do-mpc model (`set_rterm` for T, the band
 as a soft nonlinear constraint, which do-mpc prices linearly) solved by IPOPT, its default.
-Baselines get fewer steps (their per-step time is long); medians are compared."""
+Baselines get fewer steps (their per-step time is long); medians are compared.
+The figures move with the shared machine's load: on 2026-12-12 repeated runs gave our
+median 0.32–0.46 ms, p99 0.9–3.2 ms, 13–19× against CVXPY and 90–185× against do-mpc."""
 
 _N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=300.0)
