@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from datetime import UTC, datetime
 
@@ -11,25 +12,6 @@ from inspection_db.errors import Conflict, InvalidInput, NotFound
 from inspection_db.models import Defect, InspectionSession
 
 __all__ = ["DefectPage", "DefectRow", "acknowledge_defect", "list_defects"]
-
-_FIELDS = (
-    "id",
-    "session_id",
-    "robot_id",
-    "boot_id",
-    "seq",
-    "kind",
-    "severity",
-    "measurement_kind",
-    "value",
-    "threshold",
-    "rule_id",
-    "chainage_m",
-    "post_number",
-    "t",
-    "acknowledged_by",
-    "acknowledged_at",
-)
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,6 +34,10 @@ class DefectRow:
     t: datetime
     acknowledged_by: str | None
     acknowledged_at: datetime | None
+
+
+_FIELDS = tuple(f.name for f in dataclasses.fields(DefectRow))
+"""The columns a DefectRow is read from, in its field order."""
 
 
 @dataclass(frozen=True, slots=True)
