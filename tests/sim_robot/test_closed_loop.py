@@ -38,7 +38,10 @@ def test_estop_from_outside_cuts_torque_on_the_next_tick(paper):
     tick = loop.step()
     assert not tick.command.torque_enabled and tick.command.brake
     assert loop.status.mode == "estop"
-    assert any(e.kind == "mode_changed" for e in tick.events) or loop.status.mode == "estop"
+    changes = [e.fields for e in tick.events if e.kind == "mode_changed"]
+    assert changes == [
+        {"from_mode": "tracking", "to_mode": "estop", "trigger": "estop", "cause": "operator"}
+    ]
 
 
 def test_runtime_hold_brakes_to_standstill_and_release_resumes(paper):
