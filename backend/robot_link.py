@@ -173,7 +173,6 @@ class RobotLink:
                     envelope = next_frame.result()  # StopAsyncIteration ends the stream
                     next_frame = None
                     self.status.last_seen = datetime.now(UTC)
-                    self.status.boot_id = envelope.boot_id
                     if isinstance(envelope, TelemetryEnvelope):
                         self._on_telemetry(envelope, telemetry)
                     else:
@@ -196,6 +195,9 @@ class RobotLink:
             await self._archive.record_telemetry(self.robot_id, telemetry)
 
     def _on_telemetry(self, envelope: TelemetryEnvelope, keep: list[TelemetryEnvelope]) -> None:
+        # Telemetry is live only, so its boot is the robot's current one; a replayed event
+        # of an older boot must not make the console think the robot went back in time.
+        self.status.boot_id = envelope.boot_id
         self.status.telemetry = envelope.payload
         self._hub.publish(
             {

@@ -80,3 +80,31 @@ def test_archive_holds_every_robot_seq_once_after_backend_kill9(tmp_path, databa
             assert seqs == list(range(1, last + 1))
         finally:
             backend.stop()
+
+
+def test_console_follows_a_robot_restart_and_keeps_the_old_boots_records(tmp_path):
+    with RobotProcess(tmp_path / "robot", robot_id="R1", speed=10.0) as robot:
+        robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
+        with BackendProcess(tmp_path / "backend", robots=robots) as backend:
+            wait_for(lambda: robot_status(backend)["connected"], what="robot link")
+            reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
+            assert reply.json()["ack"]["status"] == "accepted", reply.text
+            old_boot = robot_status(backend)["boot_id"]
+            wait_for(lambda: robot_last_seq(robot) >= 10, what="records of the first boot")
+
+            emitted = robot_last_seq(robot)
+            robot.kill9()
+            robot.restart()
+            new_boot = httpx.get(f"{robot.url}/v1/info", headers=robot.headers).json()
+            assert new_boot["boot_id"] != old_boot
+            wait_for(
+                lambda: robot_status(backend)["boot_id"] == new_boot["boot_id"],
+                what="the console to report the new boot",
+            )
+            wait_for(
+                lambda: len(archived_seqs(backend.database_url, "R1", old_boot)) >= emitted,
+                what="every record the first boot had emitted before the kill",
+            )
+            seqs = archived_seqs(backend.database_url, "R1", old_boot)
+            assert seqs == list(range(1, len(seqs) + 1))
+            assert robot_status(backend)["boot_id"] == new_boot["boot_id"]
