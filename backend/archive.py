@@ -122,29 +122,14 @@ class Archive:
                 and envelope.payload.session_id
             ):
                 self._end_session(envelope.payload.session_id, envelope.payload.data)
-        return IngestOutcome(committed=committed, verdicts=self._verdicts(robot_id, batch))
+        verdicts = {(boot, seq): v for (_rid, boot, seq), v in result.verdicts.items()}
+        return IngestOutcome(committed=committed, verdicts=verdicts)
 
     def _end_session(self, session_id: str, data: dict[str, Any]) -> None:
         status = "aborted" if data.get("aborted") else "completed"
         # A session the console never opened, or a replayed end: nothing to change.
         with contextlib.suppress(db.NotFound, db.Conflict):
             db.end_session(self.engine, session_id, status=status)
-
-    def _verdicts(self, robot_id: str, batch: list[Envelope]) -> dict[tuple[str, int], str]:
-        records = [e for e in batch if isinstance(e, RecordEnvelope)]
-        if not records:
-            return {}
-        m = MeasurementRowModel
-        keys = {(e.boot_id, e.seq) for e in records}
-        boots = {boot for boot, _ in keys}
-        seqs = [seq for _, seq in keys]
-        with self.engine.connect() as conn:
-            rows = conn.execute(
-                select(m.boot_id, m.seq, m.verdict).where(
-                    m.robot_id == robot_id, m.boot_id.in_(boots), m.seq.in_(seqs)
-                )
-            )
-            return {(b, s): v for b, s, v in rows if (b, s) in keys}
 
     async def record_telemetry(self, robot_id: str, samples: list[TelemetryEnvelope]) -> None:
         items = [_telemetry_item(robot_id, s) for s in samples]

@@ -113,6 +113,9 @@ class IngestResult:
     """Telemetry frames offered for the 1 Hz track (one per robot-second is stored)."""
     telemetry_invalid: list[tuple[str, str]] = field(default_factory=list)
     """(field, reason) of telemetry frames not kept: telemetry is live-only, never acked."""
+    verdicts: dict[tuple[str, str, int], str] = field(default_factory=dict)
+    """Verdict of each measurement kept, by (robot_id, boot_id, seq): what the live view
+    shows beside the reading; rejected records have none."""
 
     def highest_seq(self, robot_id: str, boot_id: str) -> int:
         """The seq to ack for this robot + boot (0 when the batch had none)."""
@@ -270,6 +273,7 @@ def _add_measurement(
     verdict, rule, limit = ctx.rules.judge(m.kind, value)
     rule_id = rule.id if rule else None
     robot, boot, seq, sid, post = m.robot_id, m.boot_id, m.seq, m.session_id, m.post_number
+    result.verdicts[(robot, boot, seq)] = verdict
     measurements.append(
         (
             robot,

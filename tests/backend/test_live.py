@@ -59,6 +59,7 @@ def test_live_carries_committed_records_with_their_seq_and_verdict(backend):
 
     frames = asyncio.run(scenario())
     records = [f for f in frames if f["type"] == "record"]
-    assert all(f["seq"] >= 1 and "verdict" in f for f in records)
+    assert all(f["seq"] >= 1 for f in records)
+    assert {f["verdict"] for f in records} <= {"ok", "warning", "fail"}  # judged, not None
     seqs = [f["seq"] for f in frames if f["type"] in ("record", "event")]
     assert seqs == sorted(seqs) and len(set(seqs)) == len(seqs)

@@ -190,6 +190,20 @@ def test_defects_are_created_on_ingest_with_rule_and_threshold(engine, make_meas
     assert (defect.value, defect.threshold, defect.post_number) == (3.5, 3.6, 12)
 
 
+def test_ingest_reports_each_kept_measurements_verdict_also_on_replay(engine, make_measurement):
+    batch = [
+        make_measurement(1, value=4.2),
+        make_measurement(2, value=3.5),
+        make_measurement(3, value=math.nan),
+    ]
+    for _ in range(2):  # the replay reports the same verdicts as the first pass
+        result = ingest(engine, batch)
+        assert result.verdicts == {(ROBOT, BOOT, 1): "ok", (ROBOT, BOOT, 2): "fail"}
+    with engine.connect() as conn:
+        stored = dict(conn.execute(select(Measurement.seq, Measurement.verdict)).all())
+    assert stored == {1: "ok", 2: "fail"}
+
+
 def test_verdicts_follow_the_sessions_parameters(engine, route, make_measurement):
     create_session(
         engine,
