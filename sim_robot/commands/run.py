@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import dataclasses
 import json
 import sys
 import time
@@ -31,6 +32,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="no crossings at posts (the paper's section-4.1 set-up)",
     )
+    parser.add_argument(
+        "--no-crossing-preview",
+        action="store_true",
+        help="the MPC does not place the joints ahead on its horizon (for comparison)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -40,6 +46,10 @@ def main(args: argparse.Namespace) -> int:
         config = ControlConfig.from_mapping(scenario.control)
         if args.tracking_only:
             config = tracking_only(config)
+        if args.no_crossing_preview:
+            config = dataclasses.replace(
+                config, mpc=dataclasses.replace(config.mpc, crossing_preview=False)
+            )
         loop = ClosedLoop(
             scenario, args.controller, args.seed, control=config, leader_preview=args.preview
         )

@@ -59,12 +59,26 @@ class MpcConfig:
     extrapolate_s: float = 2.0
     """The forecast d(t) = d̂ + ḋ̂·min(t, this), kept within [0, observer bound]: a
     braking or starting leader is expected to go on for about one ramp."""
+    preview_deviation_tau_s: float = 3.0
+    """With the leader's plan shared: the measured deviation of its speed from the plan is
+    carried into the forecast, decaying with this time constant (0: the plan alone). Only
+    while the plan has been steady for ``extrapolate_s`` (d̂ lags a planned start/stop)."""
     alpha_from_curvature: bool = True
     """α(t) = d̂·ρ'/ρ: how the arc-length ratio ρ changes ahead (curve entries/exits)."""
 
     speed_margin_mps: float = 0.05
     """Headroom below v_max for the set-point: the FOC speed loop overshoots a ramp by a
     few cm/s, and the bound (eq. 17) must hold for the true speed too."""
+    crossing_preview: bool = True
+    """Place the joint crossings ahead on the horizon (``control/crossing_forecast``), so
+    the MPC closes the gap before a joint instead of overshooting after it. Only while
+    crossings are on (``supervisor.cross_at_posts``)."""
+    crossing_prior_s: float = 3.0
+    crossing_prior_m: float = 1.1
+    """A crossing's duration and travel before the first one is learnt (the MRAC's
+    approach, 1 s hold and re-acceleration at the default joint and end speeds)."""
+    crossing_learning_rate: float = 0.2
+    """Weight of each completed crossing in the learnt duration and travel."""
 
     @property
     def tracking_v_max(self) -> float:
@@ -127,7 +141,11 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "mpc.reference_speed_mps": (0.0, 2.0),
     "mpc.eps": (1e-9, 1e-2),
     "mpc.extrapolate_s": (0.0, 60.0),
+    "mpc.preview_deviation_tau_s": (0.0, 600.0),
     "mpc.speed_margin_mps": (0.0, 0.5),
+    "mpc.crossing_prior_s": (0.1, 60.0),
+    "mpc.crossing_prior_m": (0.05, 20.0),
+    "mpc.crossing_learning_rate": (0.0, 1.0),
     "observer.range_sigma_m": (1e-4, 10.0),
     "observer.leader_jerk_sigma_mps3": (1e-6, 10.0),
     "observer.manoeuvre_jerk_mps3": (1e-6, 50.0),

@@ -32,13 +32,22 @@ class JointWatch:
         self._crossing_post_odo: float | None = None
         """Odometry of the post that started the crossing under way, if a post did."""
         self.mid_panel_posts = 0
+        self._splice_seen = False
+
+    @property
+    def next_splice_m(self) -> float | None:
+        """Odometry where the next crossing is due (one panel past the last splice post),
+        or None before any post signal has placed the splices or while crossings are off."""
+        if not (self._splice_seen and self.config.supervisor.cross_at_posts):
+            return None
+        return self._last_post_odo + self.config.supervisor.panel_length_m
 
     def cause(self, m: Measurements, last_cmd_mps: float, dt: float) -> str | None:
         """Call every tracking tick; the reason to start a crossing now, or None."""
         sup = self.config.supervisor
         splice = m.post_detected and self._at_splice(m.odometry_m)
         if splice:
-            self._last_post_odo = m.odometry_m
+            self._last_post_odo, self._splice_seen = m.odometry_m, True
         elif m.post_detected:
             self.mid_panel_posts += 1
         if not sup.cross_at_posts:
@@ -64,7 +73,7 @@ class JointWatch:
     def note_post(self, odometry_m: float) -> None:
         """A post signal outside tracking (e.g. during a crossing) still re-anchors."""
         if self._at_splice(odometry_m):
-            self._last_post_odo = odometry_m
+            self._last_post_odo, self._splice_seen = odometry_m, True
 
     def crossing_done(self, outcome: str) -> None:
         """A crossing that met its step (``crossed``) anchors the splice phase at its post."""

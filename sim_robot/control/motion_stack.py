@@ -16,6 +16,7 @@ import dataclasses
 import math
 
 from sim_robot.control.config import ControlConfig
+from sim_robot.control.crossing_forecast import CrossingForecast
 from sim_robot.control.events import ControlEvent
 from sim_robot.control.geometry import arc_length_ratio
 from sim_robot.control.interfaces import Measurements, MotionCommand
@@ -55,6 +56,15 @@ class MotionStack:
         )
         self.stopper = ControlledStop(self.config.supervisor)
         self.joint_watch = JointWatch(self.config)
+        c = self.config.mpc
+        self.crossing_forecast = CrossingForecast(
+            N=c.N,
+            dt=c.dt,
+            panel_length_m=self.config.supervisor.panel_length_m,
+            prior_duration_s=c.crossing_prior_s,
+            prior_distance_m=c.crossing_prior_m,
+            learning_rate=c.crossing_learning_rate,
+        )
         self._events: list[ControlEvent] = []
         self._t = 0.0
         self._t_prev: float | None = None
@@ -253,7 +263,8 @@ class MotionStack:
             self._next_plan_t = self._t + self.tracking.dt
             obs = self.observer
             d = self.tracking.forecast(self._t, max(obs.d_mps, 0.0), obs.d_rate_mps2, self._rho)
-            step = self.tracking.step(self._t, obs.x_m, d, self._plan_u, self._alpha)
+            horizon = self._crossings_ahead(m)
+            step = self.tracking.step(self._t, obs.x_m, d, self._plan_u, self._alpha, horizon)
             self._last_step = step
             if step.fallback is not None:
                 t = self.tracking
@@ -268,6 +279,16 @@ class MotionStack:
                     return self._safe_command()
             self._plan_u = step.speed_mps
         return MotionCommand(self._plan_u)
+
+    def _crossings_ahead(self, m: Measurements):
+        """The predicted crossings on the MPC's horizon, when the MPC is to see them."""
+        splice = self.joint_watch.next_splice_m
+        if splice is None or not isinstance(self.tracking, MpcTracking):
+            return None
+        if not self.config.mpc.crossing_preview:
+            return None
+        plan = self.tracking.planned_speeds(self._t, self._plan_u)
+        return self.crossing_forecast.model(splice, m.odometry_m, plan)
 
     def _enter_crossing(self, m: Measurements, cause: str) -> None:
         self._transition("post_detected", cause)
@@ -320,6 +341,8 @@ class MotionStack:
             return
         if outcome == "crossed":
             self.joints_crossed += 1
+        if self.crossing.failures == 0:
+            self.crossing_forecast.learn(self._t - t0, m.odometry_m - odo0)
         self.joint_watch.crossing_done(outcome)
         n = self.config.supervisor.inspect_every_n_posts
         inspect = n > 0 and self.posts_detected % n == 0

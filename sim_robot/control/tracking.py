@@ -11,6 +11,7 @@ from collections.abc import Callable
 import numpy as np
 
 from sim_robot.control.config import ControlConfig
+from sim_robot.control.crossing_forecast import HorizonModel
 from sim_robot.control.ltv_mpc import LtvMpc, MpcSolution, MpcWeights
 from sim_robot.control.pid import PidTracker
 
@@ -54,6 +55,10 @@ class MpcTracking:
         )
         self.preview: LeaderPreview | None = None
         self._horizon_s = np.arange(c.N) * c.dt
+        self._plan_t: float | None = None
+        self._plan_u = np.zeros(c.N)
+        """The last good plan's inputs (made at ``_plan_t``)."""
+        self._plan = np.zeros(c.N)
         self._since_good = 0
         self.consecutive_failures = 0
         self.failures = 0
@@ -75,16 +80,50 @@ class MpcTracking:
         c = self.config
         if self.preview is not None:
             d = np.asarray(self.preview(t_s + self._horizon_s), float) / rho
+            tau = c.mpc.preview_deviation_tau_s
+            steady = (
+                d[0] > 0 and self.preview(np.array([t_s - c.mpc.extrapolate_s]))[0] / rho == d[0]
+            )
+            if tau > 0 and steady:
+                # A driven vehicle wanders about its plan (wind, the driver): the deviation
+                # measured now persists for a while, and only while the plan has it moving.
+                d = d + (d_hat - d[0]) * np.exp(-self._horizon_s / tau) * (d > 0)
         else:
             d = d_hat + np.minimum(self._horizon_s, c.mpc.extrapolate_s) * d_rate
         return np.clip(d, 0.0, c.mpc.tracking_v_max)
 
+    def planned_speeds(self, t_s: float, u_prev: float) -> np.ndarray:
+        """The last good plan's speeds for the horizon starting now (its tail held), or
+        ``u_prev`` held when there is none: where the robot is expected to be, ahead."""
+        plan = self._plan
+        if self._plan_t is None:
+            plan.fill(u_prev)
+            return plan
+        last = self._plan_u
+        shift = min(max(round((t_s - self._plan_t) / self.dt), 0), self.mpc.N - 1)
+        plan[: self.mpc.N - shift] = last[shift:]
+        plan[self.mpc.N - shift :] = last[-1]
+        return plan
+
     def step(
-        self, t_s: float, x_hat: float, d: np.ndarray | float, u_prev: float, alpha: float
+        self,
+        t_s: float,
+        x_hat: float,
+        d: np.ndarray | float,
+        u_prev: float,
+        alpha: float,
+        horizon: HorizonModel | None = None,
     ) -> TrackingStep:
+        """One plan; ``horizon`` carries the predicted crossings (β = 0 there, and the
+        robot's known motion through them subtracted from the disturbance)."""
         c = self.config.mpc
-        sol = self.mpc.solve(x_hat, d, u_prev, c.target_control_distance_m, alpha=alpha)
+        beta: np.ndarray | float = -1.0
+        if horizon is not None:
+            d = np.asarray(d, float) - horizon.known_motion_mps
+            beta = horizon.beta
+        sol = self.mpc.solve(x_hat, d, u_prev, c.target_control_distance_m, alpha, beta)
         if sol.success:
+            self._plan_t, self._plan_u = t_s, sol.u
             self._since_good = 0
             self.consecutive_failures = 0
             return TrackingStep(float(np.clip(sol.u[0], c.tracking_v_min, c.tracking_v_max)), sol)
@@ -96,6 +135,7 @@ class MpcTracking:
 
     def reset(self) -> None:
         self.mpc.reset()
+        self._plan_t = None
         self._since_good = self.mpc.N
 
 
@@ -122,8 +162,15 @@ class PidTracking:
         return d_hat
 
     def step(
-        self, t_s: float, x_hat: float, d: np.ndarray | float, u_prev: float, alpha: float
+        self,
+        t_s: float,
+        x_hat: float,
+        d: np.ndarray | float,
+        u_prev: float,
+        alpha: float,
+        horizon: HorizonModel | None = None,
     ) -> TrackingStep:
+        """The PID has no model to put a horizon in: ``horizon`` is not used."""
         return TrackingStep(self.pid.step(x_hat, self.config.mpc.target_control_distance_m, u_prev))
 
     def reset(self) -> None:

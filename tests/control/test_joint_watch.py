@@ -39,3 +39,19 @@ def test_wheels_lagging_at_peak_current_for_half_a_second_is_a_stall():
 def test_with_crossing_off_nothing_starts_one():
     cfg = ControlConfig.from_mapping({"supervisor": {"cross_at_posts": False}})
     assert JointWatch(cfg).cause(_sample(0.0, post=True), 0.5, 0.2) is None
+
+
+def test_the_next_splice_is_one_panel_past_the_last_splice_post_once_a_post_was_seen():
+    w = JointWatch(ControlConfig())
+    w.cause(_sample(3.0), 0.5, 0.2)
+    assert w.next_splice_m is None  # no post yet: the splices' phase is unknown
+    w.cause(_sample(10.0, post=True), 0.5, 0.2)
+    assert w.next_splice_m == 14.0
+    w.cause(_sample(14.2), 0.5, 0.2)  # missed: the next is due a panel after the missed one
+    assert w.next_splice_m == 18.0
+
+
+def test_no_splice_is_forecast_while_crossing_is_off():
+    w = JointWatch(ControlConfig.from_mapping({"supervisor": {"cross_at_posts": False}}))
+    w.cause(_sample(10.0, post=True), 0.5, 0.2)
+    assert w.next_splice_m is None

@@ -1,10 +1,13 @@
 """The closed loop: plant + sensors + motion stack on one tick, with external requests."""
 
+import dataclasses
 import tomllib
 
+import numpy as np
 import pytest
 
 from sim_robot.closed_loop import ClosedLoop
+from sim_robot.control.config import ControlConfig
 from sim_robot.scenario import SCENARIO_DIR, load_scenario, scenario_from_mapping
 
 
@@ -88,13 +91,43 @@ def test_on_a_reinforced_stretch_only_the_splice_posts_are_crossed():
     data["route"].pop("curves", None)
     loop = ClosedLoop(scenario_from_mapping(data), "mpc")
     crossings = []
-    loop.run(150.0, lambda tick: crossings.extend(
+    loop.run(400.0, lambda tick: crossings.extend(
         e for e in tick.events if e.kind == "crossing_completed"
     ))  # fmt: skip
     reached = loop.robot.truth().robot_chainage_m
+    # a splice the post detector has signalled (0.6 m ahead) may still be under way
     splices = [j for j in loop.robot.route.joints if j.position_m < reached - 0.5]
     assert len(splices) >= 10
-    assert loop.status.joints_crossed == len(splices)
+    assert len(splices) - 1 <= loop.status.joints_crossed <= len(splices)
     assert len(crossings) <= len(splices) + 1  # at most one before the phase is known
-    assert loop.stack.joint_watch.mid_panel_posts >= len(splices) - 2
+    # every mid-panel post passed, but the first (phase unknown) and one at each end of the run
+    assert loop.stack.joint_watch.mid_panel_posts >= len(splices) - 3
     assert loop.status.mode != "fault"
+
+
+def _excess_over_target(
+    scenario, crossing_preview: bool, duration_s: float
+) -> tuple[float, ClosedLoop]:
+    """Largest true control distance beyond the target after it was first reached (m)."""
+    config = ControlConfig.from_mapping(scenario.control)
+    config = dataclasses.replace(
+        config, mpc=dataclasses.replace(config.mpc, crossing_preview=crossing_preview)
+    )
+    loop = ClosedLoop(scenario, "mpc", control=config, leader_preview=True)
+    x = []
+    loop.run(duration_s, lambda tick: x.append(tick.truth.control_distance_m))
+    x = np.array(x)
+    target = config.mpc.target_control_distance_m
+    return float(x[np.argmax(x >= target) :].max() - target), loop
+
+
+def test_knowing_the_joints_ahead_the_mpc_overshoots_less_at_the_crossings():
+    """The splices ahead on the horizon (β = 0 there): the MPC closes the gap before a
+    joint instead of after it. Every joint is crossed either way."""
+    demo = load_scenario("demo")
+    with_preview, loop = _excess_over_target(demo, True, 600.0)
+    without, _ = _excess_over_target(demo, False, 600.0)
+    assert loop.stack.crossing_forecast.learnt >= 20  # it learnt from the crossings made
+    assert 2.5 <= loop.stack.crossing_forecast.duration_s <= 4.0
+    assert with_preview < 0.75 * without
+    assert loop.status.mode == "tracking" and loop.status.crossing_retries == 0

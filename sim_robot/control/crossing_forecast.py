@@ -1,0 +1,102 @@
+"""The joint crossings ahead, as the LTV-MPC must see them.
+
+A crossing takes the speed away from the tracking controller for a few seconds: the MRAC
+slows to the joint speed, holds, and accelerates to the end speed (section 3.2). The
+leader meanwhile drives on, so every crossing opens the control distance by roughly
+(leader speed − crossing speed) × crossing time — about 0.3–1.2 m on a splice every 4 m.
+Tracking that only reacts to it overshoots at every joint.
+
+The splices are not a surprise: they stand one panel apart along the rail from the last
+one crossed (:class:`~sim_robot.control.joint_watch.JointWatch` knows where). This module
+places the next crossings on the MPC's horizon by rolling the last plan forward in
+position, and gives each horizon step its model term: on a step inside a predicted
+crossing the robot's input has no authority (β = 0 in eq. 15) and the robot moves at the
+crossing's own mean speed, which enters the disturbance as known motion
+(d − v_crossing). The MPC then closes the gap *before* a joint so that the crossing's
+loss brings the distance back to the target instead of past it.
+
+How long a crossing takes and how far it carries the robot depend on the robot, the joint
+speeds and the steps; both are learnt from the crossings completed (an exponential
+average), starting from the config's prior.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["CrossingForecast", "HorizonModel"]
+
+
+class HorizonModel:
+    """β and the known robot motion per horizon step (m/s), and which steps are crossings."""
+
+    __slots__ = ("beta", "crossing", "known_motion_mps")
+
+    def __init__(self, n: int) -> None:
+        self.beta = -np.ones(n)
+        self.known_motion_mps = np.zeros(n)
+        self.crossing = np.zeros(n, dtype=bool)
+
+
+class CrossingForecast:
+    """Predicted crossing windows over the horizon, with a learnt crossing duration and length."""
+
+    def __init__(
+        self,
+        *,
+        N: int,
+        dt: float,
+        panel_length_m: float,
+        prior_duration_s: float,
+        prior_distance_m: float,
+        learning_rate: float,
+    ) -> None:
+        if not prior_duration_s > 0 or not prior_distance_m > 0:
+            raise ValueError(
+                f"prior crossing: expected duration > 0 s and distance > 0 m, got "
+                f"{prior_duration_s}, {prior_distance_m}"
+            )
+        self.N, self.dt, self.panel_length_m = N, dt, panel_length_m
+        self.duration_s, self.distance_m = prior_duration_s, prior_distance_m
+        self.learning_rate = learning_rate
+        self.learnt = 0
+        self._model = HorizonModel(N)
+
+    @property
+    def speed_mps(self) -> float:
+        """The robot's mean speed over a crossing."""
+        return self.distance_m / self.duration_s
+
+    def learn(self, duration_s: float, distance_m: float) -> None:
+        """A crossing completed: fold its duration and travel into the estimate."""
+        if not (duration_s > 0 and distance_m > 0):
+            return  # a crossing that ended where it began (a stop) says nothing about joints
+        a = self.learning_rate
+        self.duration_s += a * (duration_s - self.duration_s)
+        self.distance_m += a * (distance_m - self.distance_m)
+        self.learnt += 1
+
+    def model(self, next_splice_m: float, odometry_m: float, plan_u: np.ndarray) -> HorizonModel:
+        """Roll ``plan_u`` (the speeds planned for the horizon's steps) forward from
+        ``odometry_m``; a step that reaches a splice (``next_splice_m``, then every panel)
+        starts a crossing of the learnt duration, during which the robot moves at the
+        crossing speed instead of the plan's."""
+        m, dt = self._model, self.dt
+        m.beta.fill(-1.0)
+        m.known_motion_mps.fill(0.0)
+        m.crossing.fill(False)
+        v_c, steps = self.speed_mps, max(1, round(self.duration_s / dt))
+        p, splice, k = odometry_m, max(next_splice_m, odometry_m), 0
+        while k < self.N:
+            if p >= splice - 1e-9:  # reached (to rounding) by the start of step k
+                end = min(self.N, k + steps)
+                m.beta[k:end] = 0.0
+                m.known_motion_mps[k:end] = v_c
+                m.crossing[k:end] = True
+                p += v_c * dt * (end - k)
+                splice += self.panel_length_m
+                k = end
+                continue
+            p += max(float(plan_u[k]), 0.0) * dt
+            k += 1
+        return m

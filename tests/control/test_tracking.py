@@ -1,0 +1,32 @@
+"""The MPC's leader forecast: the shared plan, and the deviation from it measured now."""
+
+import numpy as np
+import pytest
+
+from sim_robot.control.config import ControlConfig
+from sim_robot.control.tracking import MpcTracking
+
+
+def _tracking(**mpc) -> MpcTracking:
+    t = MpcTracking(ControlConfig.from_mapping({"mpc": {"N": 50, **mpc}}))
+    # the plan: stopped until 10 s, then 0.4 m/s until 100 s, then stopped
+    t.preview = lambda times: np.where((times >= 10.0) & (times < 100.0), 0.4, 0.0)
+    return t
+
+
+def test_a_steady_plan_carries_the_measured_deviation_decaying_and_only_while_moving():
+    d = _tracking().forecast(t_s=95.0, d_hat=0.5, d_rate=0.0, rho=1.0)
+    assert d[0] == pytest.approx(0.5)
+    assert d[15] == pytest.approx(0.4 + 0.1 * np.exp(-3.0 / 3.0))  # 3 s ahead, τ = 3 s
+    assert np.all(d[25:] == 0.0)  # the planned stop at 100 s stays a stop
+
+
+def test_just_after_a_planned_start_the_plan_alone_is_used():
+    """d̂ lags a start; its gap to the plan is the observer's lag, not the driver's."""
+    d = _tracking().forecast(t_s=11.0, d_hat=0.1, d_rate=0.0, rho=1.0)
+    assert np.allclose(d[:40], 0.4)
+
+
+def test_with_the_deviation_off_the_plan_alone_is_used():
+    d = _tracking(preview_deviation_tau_s=0.0).forecast(t_s=95.0, d_hat=0.5, d_rate=0.0, rho=1.0)
+    assert np.allclose(d[:25], 0.4)
