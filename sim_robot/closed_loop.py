@@ -55,12 +55,17 @@ class ClosedLoop:
     ) -> None:
         """``control`` overrides the scenario's ``[control]`` table; ``leader_preview``
         shares the leader's planned speeds (its stops) with the MPC; ``start`` issues the
-        operator's ``start`` before the first tick."""
+        operator's ``start`` before the first tick. The stack always has the route survey
+        ahead of the robot (curvature by chainage), as a robot carries its route's."""
         self.scenario = scenario
         self.config = control or ControlConfig.from_mapping(scenario.control)
         self.robot = SimulatedRobot(scenario, seed)
         self.stack = MotionStack(self.config, controller)
         self.keep_truth = keep_truth
+        world = self.robot.world
+        self.stack.set_route_survey(
+            lambda ahead: world.route.curvature_along(world.robot.chainage_m + ahead)
+        )
         if leader_preview:
             leader = self.robot.world.leader
             self.stack.set_leader_preview(

@@ -12,13 +12,27 @@ l = −D, so ρ = 1 + κD). The range is then the chord
 y² = D² + 4ρR² sin²(x / 2R), which this module inverts: that is the *curve compensation*
 (the paper's B₀B′ leg). The curvature at the robot is assumed to hold up to the point abeam
 the leader.
+
+Where the route survey says the curvature changes between the robot and the leader (a
+curve entry or exit), that assumption is wrong by tens of centimetres: the range is then
+predicted along the surveyed path instead (:func:`ranges_along_path`, the rail and the
+lane integrated from the survey's curvature) and inverted by interpolation
+(:func:`control_distance_on_path`).
 """
 
 from __future__ import annotations
 
 import math
 
-__all__ = ["arc_length_ratio", "control_distance_from_range", "range_from_control_distance"]
+import numpy as np
+
+__all__ = [
+    "arc_length_ratio",
+    "control_distance_from_range",
+    "control_distance_on_path",
+    "range_from_control_distance",
+    "ranges_along_path",
+]
 
 _STRAIGHT_CURVATURE_1PM = 1e-7
 
@@ -68,3 +82,39 @@ def control_distance_from_range(
     if s >= 1.0:
         return math.pi * R, False
     return 2.0 * R * math.asin(s), True
+
+
+def ranges_along_path(
+    curvature_1pm: np.ndarray,
+    step_m: float,
+    lateral_distance_m: float,
+    height_m: float = 0.0,
+    leader_side: int = -1,
+) -> np.ndarray:
+    """The range for a leader abeam x = 0, step, 2·step, … ahead, on the surveyed path.
+
+    ``curvature_1pm[j]`` is the median rail's curvature at x = j·step ahead of the robot.
+    The rail is integrated from it (heading, then position; trapezoidal), the lane point
+    abeam each x lies ``lateral_distance_m`` to the leader's side of it, and ``height_m``
+    is the antennas' height difference.
+    """
+    k = np.asarray(curvature_1pm, float)
+    psi = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * step_m)])
+    cos, sin = np.cos(psi), np.sin(psi)
+    px = np.concatenate([[0.0], np.cumsum(0.5 * (cos[1:] + cos[:-1]) * step_m)])
+    py = np.concatenate([[0.0], np.cumsum(0.5 * (sin[1:] + sin[:-1]) * step_m)])
+    D = lateral_distance_m
+    lx, ly = px - leader_side * D * sin, py + leader_side * D * cos
+    return np.sqrt(lx * lx + ly * ly + height_m * height_m)
+
+
+def control_distance_on_path(
+    range_m: float, ranges: np.ndarray, step_m: float
+) -> tuple[float, bool]:
+    """Invert :func:`ranges_along_path`: x for the measured range, and whether it was
+    within the path's increasing part (else the nearest end is returned)."""
+    rising = np.flatnonzero(np.diff(ranges) <= 0.0)
+    n = int(rising[0]) + 1 if rising.size else len(ranges)
+    r = ranges[:n]
+    x = float(np.interp(range_m, r, np.arange(n) * step_m))
+    return x, bool(r[0] <= range_m <= r[-1])

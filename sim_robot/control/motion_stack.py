@@ -14,6 +14,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
+
+import numpy as np
 
 from sim_robot.control.config import ControlConfig
 from sim_robot.control.crossing_forecast import CrossingForecast
@@ -34,6 +37,9 @@ CONTROLLERS = ("mpc", "pid")
 OPERATOR_REQUESTS = ("start", "pause", "resume", "stop", "estop", "reset_estop", "reset_fault")
 _DEFERRED_IN_CROSSING = ("pause", "stop", "hold")
 _ON_THE_JOINT = ("hold", "accelerate")
+_UNIFORM_CURVATURE_1PM = 1e-7
+RouteSurvey = Callable[[np.ndarray], np.ndarray]
+"""The median rail's curvature (1/m, + left) at the given distances ahead of the robot."""
 
 
 class MotionStack:
@@ -88,6 +94,9 @@ class MotionStack:
         self._cross_start: tuple[float, float, float] | None = None
         self._lead_travel = 0.0
         self._coating_seen_busy = False
+        self._survey: RouteSurvey | None = None
+        obs = self.config.observer
+        self._survey_x = np.arange(0.0, obs.survey_ahead_m + obs.survey_step_m, obs.survey_step_m)
 
         self._inspect_started = 0.0
         self.posts_detected = self.joints_crossed = self.retries = self.coating_readings = 0
@@ -101,6 +110,11 @@ class MotionStack:
     def set_leader_preview(self, preview: LeaderPreview | None) -> None:
         """Give the MPC the leader's planned speeds (its stops) ahead; None removes it."""
         self.tracking.preview = preview
+
+    def set_route_survey(self, survey: RouteSurvey | None) -> None:
+        """Give the observer the route survey ahead: where the curvature changes between
+        the robot and the leader, the range is inverted along the surveyed path."""
+        self._survey = survey
 
     def request(self, name: str) -> RequestResult:
         """An operator request: one of :data:`OPERATOR_REQUESTS`."""
@@ -243,7 +257,7 @@ class MotionStack:
             gap = math.inf if self._last_uwb_t is None else self._t - self._last_uwb_t
             if self._uwb_good_since is None or gap > sup.uwb_timeout_s:
                 self._uwb_good_since = self._t
-            obs.correct(m.uwb_range_m, D, m.curvature_1pm)
+            obs.correct(m.uwb_range_m, D, m.curvature_1pm, self._curvature_ahead())
             self._last_uwb_t = self._t
         lost = self._last_uwb_t is None or self._t - self._last_uwb_t > sup.uwb_timeout_s
         if lost:
@@ -257,6 +271,13 @@ class MotionStack:
             and self._t - self._uwb_good_since >= sup.uwb_restore_s
         ):
             self.release_hold("uwb_lost")
+
+    def _curvature_ahead(self) -> np.ndarray | None:
+        """The survey's curvature ahead, when it is not uniform (else the chord holds)."""
+        if self._survey is None:
+            return None
+        k = np.asarray(self._survey(self._survey_x), float)
+        return k if np.ptp(k) > _UNIFORM_CURVATURE_1PM else None
 
     def _track(self, m: Measurements) -> MotionCommand:
         if self._t >= self._next_plan_t - 1e-9:

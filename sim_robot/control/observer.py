@@ -20,7 +20,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sim_robot.control.geometry import control_distance_from_range
+import numpy as np
+
+from sim_robot.control.geometry import (
+    control_distance_from_range,
+    control_distance_on_path,
+    ranges_along_path,
+)
 
 __all__ = ["LeaderObserver", "ObserverConfig"]
 
@@ -58,6 +64,10 @@ class ObserverConfig:
     """x_p, the expansion point of the linearised ablation (set from the MPC's target)."""
     antenna_height_difference_m: float = 0.0
     """Height of the leader's UWB antenna above the robot's; adds to D in quadrature."""
+    survey_step_m: float = 0.5
+    survey_ahead_m: float = 80.0
+    """Spacing of the survey's curvature samples ahead, when the range is inverted along
+    the surveyed path (a curve entry or exit between the robot and the leader)."""
 
 
 class LeaderObserver:
@@ -118,13 +128,32 @@ class LeaderObserver:
         self.P = [[p00, p01, p02], [p01, p11, p12], [p02, p12, p22]]
         self._bound_d()
 
-    def correct(self, range_m: float, lateral_distance_m: float, curvature_1pm: float) -> bool:
-        """Fuse one range sample; False when it was rejected as an outlier."""
+    def correct(
+        self,
+        range_m: float,
+        lateral_distance_m: float,
+        curvature_1pm: float,
+        curvature_ahead_1pm: np.ndarray | None = None,
+    ) -> bool:
+        """Fuse one range sample; False when it was rejected as an outlier.
+
+        ``curvature_ahead_1pm`` (the survey's curvature every ``survey_step_m`` ahead of
+        the robot), when given, replaces the constant-curvature chord by the surveyed path.
+        """
         c = self.config
         D = math.hypot(lateral_distance_m, c.antenna_height_difference_m)
         if c.compensation == "linearised":
             y_p = math.hypot(c.target_m, D)
             x_meas = c.target_m + (range_m - y_p) * y_p / max(c.target_m, c.x_floor_m)
+        elif curvature_ahead_1pm is not None:
+            ranges = ranges_along_path(
+                curvature_ahead_1pm,
+                c.survey_step_m,
+                lateral_distance_m,
+                c.antenna_height_difference_m,
+                c.leader_side,
+            )
+            x_meas, _exact = control_distance_on_path(range_m, ranges, c.survey_step_m)
         else:
             x_meas, _exact = control_distance_from_range(range_m, D, curvature_1pm, c.leader_side)
         gain = range_m / max(x_meas, c.x_floor_m)

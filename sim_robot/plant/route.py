@@ -115,6 +115,11 @@ class Route:
         """Signed curvature of the median rail (1/m, + left)."""
         return self._k_values[bisect.bisect_right(self._k_edges, chainage_m) - 1]
 
+    def curvature_along(self, chainages_m: np.ndarray) -> np.ndarray:
+        """:meth:`curvature_at` for many chainages at once (the survey ahead of a robot)."""
+        index = np.searchsorted(self._k_edges, chainages_m, side="right") - 1
+        return np.asarray(self._k_values)[index]
+
     def grade_at(self, chainage_m: float) -> float:
         """Grade (rise/run, + up) of the rail."""
         return self._g_values[bisect.bisect_right(self._g_edges, chainage_m) - 1]

@@ -1,11 +1,14 @@
 """The motion stack on a small stand-in plant: bounds, fallbacks, modes, events."""
 
+import dataclasses
 import math
 
+import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sim_robot.control.config import ControlConfig, SupervisorConfig
+from sim_robot.control.geometry import ranges_along_path
 from sim_robot.control.interfaces import Measurements
 from sim_robot.control.motion_stack import MotionStack
 from tests.utils.control_plant import ToyPlant, run_stack
@@ -179,3 +182,23 @@ def test_non_finite_measurement_is_a_fault_naming_the_field():
     m = p.measure()
     stack.step(Measurements(**{**_fields(m), "wheel_speed_mps": math.nan}))
     assert stack.status.fault_cause == "invalid_measurement:wheel_speed_mps"
+
+
+def test_with_a_survey_the_range_is_inverted_along_the_surveyed_path():
+    """A curve exit 10 m ahead: the constant-curvature chord would put the leader tens of
+    centimetres off; the stack hands the survey ahead to the observer."""
+
+    def survey(ahead):
+        return np.where(np.asarray(ahead) < 10.0, 1 / 400, 0.0)
+
+    xs = np.arange(0.0, 80.5, 0.5)
+    y = float(ranges_along_path(survey(xs), 0.5, 15.0)[50])  # leader abeam x = 25 m
+    sample = dataclasses.replace(
+        ToyPlant().measure(), uwb_range_m=y, lateral_distance_m=15.0, curvature_1pm=1 / 400
+    )
+    plain, surveyed = MotionStack(_NO_CROSSING), MotionStack(_NO_CROSSING)
+    surveyed.set_route_survey(survey)
+    plain.step(sample)
+    surveyed.step(sample)
+    assert abs(surveyed.observer.x_m - 25.0) < 0.01
+    assert abs(plain.observer.x_m - 25.0) > 0.1
