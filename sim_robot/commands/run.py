@@ -33,9 +33,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="no crossings at posts (the paper's section-4.1 set-up)",
     )
     parser.add_argument(
-        "--no-crossing-preview",
-        action="store_true",
-        help="the MPC does not place the joints ahead on its horizon (for comparison)",
+        "--crossing-preview",
+        choices=("off", "with_leader_plan", "always"),
+        help="whether the MPC places the joints ahead on its horizon (default: the "
+        "scenario's control.mpc.crossing_preview, normally with_leader_plan)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -46,9 +47,9 @@ def main(args: argparse.Namespace) -> int:
         config = ControlConfig.from_mapping(scenario.control)
         if args.tracking_only:
             config = tracking_only(config)
-        if args.no_crossing_preview:
+        if args.crossing_preview is not None:
             config = dataclasses.replace(
-                config, mpc=dataclasses.replace(config.mpc, crossing_preview=False)
+                config, mpc=dataclasses.replace(config.mpc, crossing_preview=args.crossing_preview)
             )
         loop = ClosedLoop(
             scenario, args.controller, args.seed, control=config, leader_preview=args.preview

@@ -69,10 +69,14 @@ class MpcConfig:
     speed_margin_mps: float = 0.05
     """Headroom below v_max for the set-point: the FOC speed loop overshoots a ramp by a
     few cm/s, and the bound (eq. 17) must hold for the true speed too."""
-    crossing_preview: bool = True
+    crossing_preview: str = "with_leader_plan"
     """Place the joint crossings ahead on the horizon (``control/crossing_forecast``), so
-    the MPC closes the gap before a joint instead of overshooting after it. Only while
-    crossings are on (``supervisor.cross_at_posts``)."""
+    the MPC closes the gap before a joint instead of overshooting after it; only while
+    crossings are on (``supervisor.cross_at_posts``). ``with_leader_plan``: only when the
+    leader's plan is shared — a crossing's cost is the leader's travel during it, and
+    without the plan that comes from d̂, whose noise (≈ 0.55 m per crossing on ``demo``,
+    against 0.23 m with the plan) the asymmetric band turns into running too close.
+    ``always`` / ``off`` for comparison."""
     crossing_prior_s: float = 3.0
     crossing_prior_m: float = 1.1
     """A crossing's duration and travel before the first one is learnt (the MRAC's
@@ -160,7 +164,10 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "supervisor.inspect_every_n_posts": (0, 10000),
 }
 _DEFAULT_BOUNDS = (-1e9, 1e9)
-_CHOICES: dict[str, tuple[str, ...]] = {"observer.compensation": ("exact", "linearised")}
+_CHOICES: dict[str, tuple[str, ...]] = {
+    "observer.compensation": ("exact", "linearised"),
+    "mpc.crossing_preview": ("off", "with_leader_plan", "always"),
+}
 
 FLAT_KEYS: dict[str, tuple[str, str]] = {
     "N": ("mpc", "N"),

@@ -306,7 +306,8 @@ class MotionStack:
         splice = self.joint_watch.next_splice_m
         if splice is None or not isinstance(self.tracking, MpcTracking):
             return None
-        if not self.config.mpc.crossing_preview:
+        wanted = self.config.mpc.crossing_preview
+        if wanted == "off" or (wanted == "with_leader_plan" and self.tracking.preview is None):
             return None
         plan = self.tracking.planned_speeds(self._t, self._plan_u)
         return self.crossing_forecast.model(splice, m.odometry_m, plan)

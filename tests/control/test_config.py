@@ -32,3 +32,9 @@ def test_negative_v_min_is_kept_but_tracking_does_not_reverse_unless_allowed():
 def test_bad_settings_are_refused_naming_the_key_and_range(raw, message):
     with pytest.raises(ControlConfigError, match=message):
         ControlConfig.from_mapping(raw)
+
+
+def test_crossing_preview_names_its_choices():
+    expected = r"control\.mpc\.crossing_preview: expected one of"
+    with pytest.raises(ControlConfigError, match=expected):
+        ControlConfig.from_mapping({"mpc": {"crossing_preview": True}})

@@ -106,7 +106,7 @@ def test_on_a_reinforced_stretch_only_the_splice_posts_are_crossed():
 
 
 def _excess_over_target(
-    scenario, crossing_preview: bool, duration_s: float
+    scenario, crossing_preview: str, duration_s: float
 ) -> tuple[float, ClosedLoop]:
     """Largest true control distance beyond the target after it was first reached (m)."""
     config = ControlConfig.from_mapping(scenario.control)
@@ -125,9 +125,27 @@ def test_knowing_the_joints_ahead_the_mpc_overshoots_less_at_the_crossings():
     """The splices ahead on the horizon (β = 0 there): the MPC closes the gap before a
     joint instead of after it. Every joint is crossed either way."""
     demo = load_scenario("demo")
-    with_preview, loop = _excess_over_target(demo, True, 600.0)
-    without, _ = _excess_over_target(demo, False, 600.0)
+    with_preview, loop = _excess_over_target(demo, "with_leader_plan", 600.0)
+    without, _ = _excess_over_target(demo, "off", 600.0)
     assert loop.stack.crossing_forecast.learnt >= 20  # it learnt from the crossings made
     assert 2.5 <= loop.stack.crossing_forecast.duration_s <= 4.0
     assert with_preview < 0.75 * without
     assert loop.status.mode == "tracking" and loop.status.crossing_retries == 0
+
+
+def test_without_the_leader_plan_the_joints_ahead_are_used_only_when_asked_always():
+    demo = load_scenario("demo")
+
+    def trace(mode: str) -> list[float]:
+        config = ControlConfig.from_mapping(demo.control)
+        config = dataclasses.replace(
+            config, mpc=dataclasses.replace(config.mpc, crossing_preview=mode)
+        )
+        loop = ClosedLoop(demo, "mpc", control=config)
+        x: list[float] = []
+        loop.run(150.0, lambda tick: x.append(tick.truth.control_distance_m))
+        return x
+
+    default, off, always = trace("with_leader_plan"), trace("off"), trace("always")
+    assert default == off
+    assert always != off
