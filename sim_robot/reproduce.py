@@ -87,6 +87,8 @@ class TrackingTrace:
     """Leader's true speed (m/s)."""
     energy_j: float
     x_p: float
+    joints_crossed: int = 0
+    crossing_retries: int = 0
 
 
 def tracking_only(config: ControlConfig) -> ControlConfig:
@@ -104,9 +106,13 @@ def record_tracking(
     preview: bool = False,
     duration_s: float | None = None,
     seed: int | None = None,
+    crossings: bool = False,
 ) -> TrackingTrace:
-    """Run the closed loop and keep the samples the tracking metrics need."""
-    config = tracking_only(control or ControlConfig.from_mapping(scenario.control))
+    """Run the closed loop and keep the samples the tracking metrics need; the crossing is
+    switched off (the paper's 4.1 set-up) unless ``crossings``."""
+    config = control or ControlConfig.from_mapping(scenario.control)
+    if not crossings:
+        config = tracking_only(config)
     loop = ClosedLoop(scenario, controller, seed, control=config, leader_preview=preview)
     rows: list[tuple[float, ...]] = []
     energy = [0.0]
@@ -137,6 +143,8 @@ def record_tracking(
         a[:, 5],
         energy[0],
         config.mpc.target_control_distance_m,
+        loop.status.joints_crossed,
+        loop.status.crossing_retries,
     )
 
 
@@ -180,16 +188,23 @@ def curved(scenario_name: str = "paper", radius_m: float = 400.0) -> Scenario:
     return scenario_from_mapping(data, name=data["name"])
 
 
-def tracking_study(scenario: Scenario, *, quick: bool = False) -> dict:
-    """MPC (preview, no preview), PID and the compensation ablation on one scenario."""
+def tracking_study(
+    scenario: Scenario, *, quick: bool = False, crossings: bool = False
+) -> tuple[dict, dict]:
+    """MPC (preview, no preview) and PID on one scenario; with ``crossings`` the joints
+    are crossed as in the field (the scenario's own ``[control]``)."""
     duration = 300.0 if quick else scenario.duration_s
     base = ControlConfig.from_mapping(scenario.control)
+    kw = {"control": base, "duration_s": duration, "crossings": crossings}
     traces = {
-        "mpc": record_tracking(scenario, "mpc", control=base, preview=True, duration_s=duration),
-        "mpc_no_preview": record_tracking(scenario, "mpc", control=base, duration_s=duration),
-        "pid": record_tracking(scenario, "pid", control=base, duration_s=duration),
+        "mpc": record_tracking(scenario, "mpc", preview=True, **kw),
+        "mpc_no_preview": record_tracking(scenario, "mpc", **kw),
+        "pid": record_tracking(scenario, "pid", **kw),
     }
     out = {name: tracking_metrics(tr) for name, tr in traces.items()}
+    if crossings:
+        for name, tr in traces.items():
+            out[name] |= {"joints_crossed": tr.joints_crossed, "retries": tr.crossing_retries}
     for name in ("mpc", "mpc_no_preview"):
         suffix = "" if name == "mpc" else "_no_preview"
         out[f"speed_fluctuation_reduction_pct{suffix}"] = _reduction(
@@ -330,7 +345,13 @@ def reproduce(*, quick: bool = False) -> tuple[dict, dict]:
     comp, comp_traces = compensation_study(quick=quick)
     crossing = crossing_study(n_joints=100 if quick else 1000, seeds=2 if quick else 4)
     curves = crossing.pop("curves")
-    results = {"tracking": tracking, "compensation": comp, "crossing": crossing}
+    demo, _ = tracking_study(load_scenario("demo"), quick=quick, crossings=True)
+    results = {
+        "tracking": tracking,
+        "compensation": comp,
+        "crossing": crossing,
+        "scenarios": {"demo": demo},
+    }
     return results, {"tracking": traces, "compensation": comp_traces, "crossing_curves": curves}
 
 

@@ -80,6 +80,24 @@ def print_report(r: dict) -> None:
         print(f"  {key:<24} {c[key]:.3f}")
     for key in ("crossing.success_rate", "crossing.retries", "crossing.peak_jerk_mps3"):
         print(f"    {key}: {DEFINITIONS[key]}")
+    for name, m in r["scenarios"].items():
+        print(f"Tracking with the joints crossed ({name} scenario, the whole run)")
+        print(f"  {'metric':<24}{'MPC':>11}{'MPC no prev':>13}{'PID':>11}")
+        for key in (
+            "overshoot_pct",
+            "steady_state_error_m",
+            "speed_fluctuation",
+            "squared_input_sum",
+            "max_abs_speed_mps",
+            "joints_crossed",
+            "retries",
+        ):
+            print(
+                f"  {key:<24}{m['mpc'][key]:>11.4f}{m['mpc_no_preview'][key]:>13.4f}"
+                f"{m['pid'][key]:>11.4f}"
+            )
+        for key in ("speed_fluctuation_reduction_pct", "energy_reduction_pct"):
+            print(f"  {key:<34} {m[key]:7.1f} %  (no preview {m[key + '_no_preview']:6.1f} %)")
     if "plots" in r:
         print("Plots: " + ", ".join(r["plots"]))
 

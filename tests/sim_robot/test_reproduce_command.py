@@ -1,4 +1,9 @@
-"""`python -m sim_robot reproduce`: the report's layout, on canned results."""
+"""`python -m sim_robot reproduce`: the report's layout, on canned results, and a quick run."""
+
+import json
+import math
+import subprocess
+import sys
 
 from sim_robot.commands.reproduce import print_report
 from sim_robot.reproduce import DEFINITIONS
@@ -26,9 +31,63 @@ def test_report_prints_each_figure_beside_the_paper_and_its_definition(capsys):
         "end_speed_ratio_min": 0.65,
         "end_speed_ratio_mean": 0.7,
     }
-    print_report({"tracking": tracking, "compensation": {}, "crossing": crossing})
+    demo = {
+        name: _metrics(v) | {"joints_crossed": 150, "retries": 0}
+        for name, v in (("mpc", 0.4), ("mpc_no_preview", 0.5), ("pid", 0.6))
+    } | {k: v for k, v in tracking.items() if not isinstance(v, dict)}
+    print_report(
+        {
+            "tracking": tracking,
+            "compensation": {},
+            "crossing": crossing,
+            "scenarios": {"demo": demo},
+        }
+    )
     out = capsys.readouterr().out
     assert "overshoot_pct" in out and "0.415" in out
     assert DEFINITIONS["steady_state_error_m"] in out
     assert "speed_fluctuation_reduction_pct" in out and "paper 35.0 %" in out
     assert "joints                   1000" in out
+    assert "joints crossed (demo scenario" in out
+    assert "joints_crossed" in out and "150.0000" in out
+
+
+def test_quick_reproduction_prints_the_issues_keys_as_json(tmp_path):
+    """The whole command on short runs, as a separate process, with its plots."""
+    done = subprocess.run(
+        [sys.executable, "-m", "sim_robot", "reproduce", "--quick", "--json", "--out", tmp_path],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=True,
+    )
+    r = json.loads(done.stdout)
+
+    def at(path):
+        value = r
+        for part in path.split("."):
+            value = value[part]
+        return value
+
+    for key in (
+        "tracking.mpc.overshoot_pct",
+        "tracking.mpc.steady_state_error_m",
+        "tracking.mpc.input_std",
+        "tracking.pid.input_std",
+        "tracking.speed_fluctuation_reduction_pct",
+        "tracking.energy_reduction_pct",
+        "tracking.mpc.max_abs_speed_mps",
+        "scenarios.demo.mpc.overshoot_pct",
+        "scenarios.demo.pid.steady_state_error_m",
+    ):
+        assert math.isfinite(at(key)), key
+    assert at("tracking.mpc.max_abs_speed_mps") <= 1.0
+    assert at("crossing.joints") >= 100 and at("crossing.success_rate") == 1.0
+    assert isinstance(at("crossing.retries"), int)
+    assert at("scenarios.demo.mpc.joints_crossed") > 0
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == [
+        "fig10_mpc_tracking.png",
+        "fig11_compensation.png",
+        "fig12_pid_tracking.png",
+        "fig13_crossing.png",
+    ]
