@@ -154,6 +154,8 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "observer.leader_jerk_sigma_mps3": (1e-6, 10.0),
     "observer.manoeuvre_jerk_mps3": (1e-6, 50.0),
     "observer.leader_side": (-1, 1),
+    "observer.survey_step_m": (0.05, 5.0),
+    "observer.survey_ahead_m": (10.0, 500.0),
     "mrac.dt": (0.001, 0.2),
     "mrac.joint_speed_mps": (0.05, 1.5),
     "mrac.end_speed_mps": (0.05, 1.5),

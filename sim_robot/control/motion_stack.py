@@ -19,7 +19,7 @@ from collections.abc import Callable
 import numpy as np
 
 from sim_robot.control.config import ControlConfig
-from sim_robot.control.crossing_forecast import CrossingForecast
+from sim_robot.control.crossing_forecast import CrossingForecast, HorizonModel
 from sim_robot.control.events import ControlEvent
 from sim_robot.control.geometry import arc_length_ratio
 from sim_robot.control.interfaces import Measurements, MotionCommand
@@ -301,7 +301,7 @@ class MotionStack:
             self._plan_u = step.speed_mps
         return MotionCommand(self._plan_u)
 
-    def _crossings_ahead(self, m: Measurements):
+    def _crossings_ahead(self, m: Measurements) -> HorizonModel | None:
         """The predicted crossings on the MPC's horizon, when the MPC is to see them."""
         splice = self.joint_watch.next_splice_m
         if splice is None or not isinstance(self.tracking, MpcTracking):

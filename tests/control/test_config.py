@@ -38,3 +38,10 @@ def test_crossing_preview_names_its_choices():
     expected = r"control\.mpc\.crossing_preview: expected one of"
     with pytest.raises(ControlConfigError, match=expected):
         ControlConfig.from_mapping({"mpc": {"crossing_preview": True}})
+
+
+def test_a_survey_step_out_of_range_is_refused_with_its_range():
+    with pytest.raises(
+        ControlConfigError, match=r"control\.observer\.survey_step_m: .*\[0\.05, 5\]"
+    ):
+        ControlConfig.from_mapping({"observer": {"survey_step_m": 0.0}})
