@@ -23,9 +23,9 @@ __all__ = ["PidConfig", "PidTracker"]
 
 @dataclass(frozen=True, slots=True)
 class PidConfig:
-    kp: float = 1.6
-    ki: float = 0.08
-    kd: float = 1.5
+    kp: float = 3.2
+    ki: float = 0.64
+    kd: float = 6.0
     tau_d_s: float = 1.0
 
 
