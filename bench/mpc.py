@@ -69,8 +69,7 @@ def _cvxpy(inputs) -> list[float]:
         u >= 0,
         u <= _VMAX,
         cp.abs(u - u_prev) <= 0.5 * _DT,
-        x - s <= ub,
-        s >= 0,
+        x - s <= ub,  # no s ≥ 0: W s² already puts s at max(0, x − ub), as in ours
     ]
     prob = cp.Problem(cp.Minimize(cost), cons)
     times = []

@@ -8,9 +8,11 @@ banded (bandwidth ~3), so OSQP's LDLᵀ factorisation and each iteration cost O(
 instead of the dense O(N²) Hessian of the condensed form.
 
 A soft upper band keeps the leader from pulling away beyond the target: slack variables
-s_i ≥ 0 with x_i − s_i ≤ x_p + band (+ any excess of x_0 beyond it over band_relax), priced
+s_i with x_i − s_i ≤ x_p + band (+ any excess of x_0 beyond it over band_relax), priced
 W s_i² (a stated soft constraint:
-too far is worse than too close, for the UWB link and the line of sight).
+too far is worse than too close, for the UWB link and the line of sight). No s_i ≥ 0 row
+is needed: W s_i² is least at s_i = 0, so the optimum has s_i = max(0, x_i − the band) anyway,
+and the redundant rows would only cost ADMM work.
 
 Each step only vectors change (``q``, ``l``, ``u``: initial state, the disturbance
 forecast, the previous input, the target); the matrix values change (``Px``/``Ax``,
@@ -127,7 +129,7 @@ class LtvMpc:
         # Buffers reused every step: the per-step work is a few vector writes, no allocation.
         self._q = np.zeros(3 * N)
         self._z_warm = np.empty(3 * N)
-        self._y_warm = np.empty(5 * N)
+        self._y_warm = np.empty(4 * N)
         self._horizon = {name: np.empty(N) for name in ("d", "x_p", "alpha", "beta")}
         self.last: MpcSolution | None = None
         self.inject_failure = False
@@ -144,18 +146,17 @@ class LtvMpc:
         cols = np.concatenate([iu, ix, iu[1:], iu[1:], i_s])
         self._P, self._p_slots = _csc_with_slots(rows, cols, (n, n))
         # A rows 0..N-1: dynamics; N..2N-1: speed bounds; 2N..3N-1: increment bounds;
-        # 3N..4N-1: the band x_i − s_i ≤ x_p + band; 4N..5N-1: s_i ≥ 0.
+        # 3N..4N-1: the band x_i − s_i ≤ x_p + band.
         r = np.arange(N)
         a_rows = np.concatenate(
-            [r, r, r[1:], N + r, 2 * N + r, 2 * N + r[1:], 3 * N + r, 3 * N + r, 4 * N + r]
+            [r, r, r[1:], N + r, 2 * N + r, 2 * N + r[1:], 3 * N + r, 3 * N + r]
         )
-        a_cols = np.concatenate([ix, iu, ix[:-1], iu, iu, iu[:-1], ix, i_s, i_s])
-        self._A, self._a_slots = _csc_with_slots(a_rows, a_cols, (5 * N, n))
-        self._l = np.zeros(5 * N)
-        self._u = np.zeros(5 * N)
+        a_cols = np.concatenate([ix, iu, ix[:-1], iu, iu, iu[:-1], ix, i_s])
+        self._A, self._a_slots = _csc_with_slots(a_rows, a_cols, (4 * N, n))
+        self._l = np.zeros(4 * N)
+        self._u = np.zeros(4 * N)
         self._l[N : 2 * N], self._u[N : 2 * N] = self.v_min, self.v_max
-        self._l[3 * N : 4 * N] = -np.inf
-        self._u[4 * N :] = np.inf
+        self._l[3 * N :] = -np.inf
         self._P.data[:] = self._p_values(self._alpha, self._beta)
         self._A.data[:] = self._a_values(self._alpha, self._beta)
 
@@ -182,7 +183,6 @@ class LtvMpc:
                 -np.ones(N - 1),
                 np.ones(N),
                 -np.ones(N),
-                np.ones(N),
             ]
         )
         out = np.empty_like(values)
@@ -236,10 +236,10 @@ class LtvMpc:
         self._solver.update(q=q, l=self._l, u=self._u)
         if self._z_prev is not None:
             # The previous plan advanced one step, its last step repeated; the same for
-            # each of the five constraint blocks' duals.
+            # each of the four constraint blocks' duals.
             z, zw = self._z_prev, self._z_warm
             zw[:-3], zw[-3:] = z[3:], z[-3:]
-            y, yw = self._y_prev.reshape(5, N), self._y_warm.reshape(5, N)
+            y, yw = self._y_prev.reshape(4, N), self._y_warm.reshape(4, N)
             yw[:, :-1], yw[:, -1] = y[:, 1:], y[:, -1]
             self._solver.warm_start(x=zw, y=self._y_warm)
         result = self._solver.solve(raise_error=False)

@@ -1,7 +1,9 @@
 """The sparse LTV-MPC: fixed pattern, bounds, convergence, and the stated fallback."""
 
 import numpy as np
+import osqp
 import pytest
+import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -75,3 +77,79 @@ def test_bad_settings_name_the_parameter():
         LtvMpc(N=1)
     with pytest.raises(ValueError, match="v_min, v_max"):
         LtvMpc(v_min=1.0, v_max=0.5)
+
+
+def _reference_plan(m: LtvMpc, x0, d, u_prev, x_p, alpha, beta):
+    """The same QP written plainly (dense, [u, x, s] blocks, with s ≥ 0), solved tightly."""
+    N, dt, w = m.N, m.dt, m.weights
+    one, nil = np.eye(N), np.zeros((N, N))
+    prev = np.eye(N, k=-1)  # row i picks the previous step's variable
+    first = one[:, 0]
+    # Cost ‖G z − h‖²: Q (x − x_p), R (d + β u − α x_prev), T (u_i − u_{i−1}), W s.
+    G = np.vstack(
+        [
+            np.sqrt(w.Q) * np.hstack([nil, one, nil]),
+            np.sqrt(w.R) * np.hstack([np.diag(beta), -np.diag(alpha) @ prev, nil]),
+            np.sqrt(w.T) * np.hstack([one - prev, nil, nil]),
+            np.sqrt(w.W) * np.hstack([nil, nil, one]),
+        ]
+    )
+    h = np.concatenate(
+        [
+            np.sqrt(w.Q) * x_p,
+            -np.sqrt(w.R) * (d - alpha[0] * x0 * first),
+            np.sqrt(w.T) * u_prev * first,
+            np.zeros(N),
+        ]
+    )
+    rhs = d * dt + (1 - alpha[0] * dt) * x0 * first
+    ub = x_p + m.band + max(0.0, x0 - x_p[0] - m.band - m.band_relax)
+    du = m.a_max * dt
+    A = np.vstack(
+        [
+            np.hstack([-np.diag(beta * dt), one - np.diag(1 - alpha * dt) @ prev, nil]),
+            np.hstack([one, nil, nil]),
+            np.hstack([one - prev, nil, nil]),
+            np.hstack([nil, one, -one]),
+            np.hstack([nil, nil, one]),
+        ]
+    )
+    inf = np.full(N, np.inf)
+    lo = np.concatenate([rhs, np.full(N, m.v_min), u_prev * first - du, -inf, np.zeros(N)])
+    hi = np.concatenate([rhs, np.full(N, m.v_max), u_prev * first + du, ub, inf])
+    solver = osqp.OSQP()
+    solver.setup(
+        sp.csc_matrix(np.triu(2 * G.T @ G)),
+        -2 * G.T @ h,
+        sp.csc_matrix(A),
+        lo,
+        hi,
+        eps_abs=1e-9,
+        eps_rel=1e-9,
+        max_iter=200000,
+        polishing=True,
+        verbose=False,
+    )
+    z = solver.solve(raise_error=True).x
+    return z[:N], z[N : 2 * N]
+
+
+def test_plans_match_the_plainly_written_qp_as_alpha_and_beta_change():
+    """Scaling, the cached α/β entries and the dropped s ≥ 0 rows leave the optimum alone."""
+    N = 30
+    m = LtvMpc(N=N, v_min=0.0, v_max=0.95, band=0.05, band_relax=0.1, eps=1e-8, max_iter=100000)
+    k = np.arange(N)
+    crossing = k % 10 < 4
+    cases = [
+        (26.0, np.full(N, 0.9), 0.3, np.zeros(N), -np.ones(N)),  # beyond the band: slacks
+        (26.0, 0.9 - 0.37 * crossing, 0.6, 0.02 * np.sin(k), np.where(crossing, 0.0, -1.0)),
+        (24.0, np.linspace(0.8, 0.0, N), 0.9, np.full(N, 0.01), np.where(k > 20, 0.0, -1.0)),
+        (26.0, np.full(N, 0.9), 0.3, np.zeros(N), -np.ones(N)),  # back to the first matrices
+    ]
+    x_p = np.full(N, 25.0)
+    for x0, d, u_prev, alpha, beta in cases:
+        sol = m.solve(x0, d, u_prev, x_p, alpha=alpha, beta=beta)
+        assert sol.success, sol.status
+        u, x = _reference_plan(m, x0, d, u_prev, x_p, alpha, beta)
+        np.testing.assert_allclose(sol.u, u, atol=1e-4)
+        np.testing.assert_allclose(sol.x, x, atol=1e-4)
