@@ -107,15 +107,17 @@ class LtvMpc:
         self._beta = -np.ones(N)
         self._build_pattern()
         self._solver = osqp.OSQP()
+        # OSQP's own scaling is off: it would re-equilibrate the matrices on every Px/Ax
+        # update (most of that update's cost); `_build_pattern` scales once instead.
         self._solver.setup(
             self._P,
             np.zeros(3 * N),
             self._A,
-            self._l.copy(),
-            self._u.copy(),
+            self._l,
+            self._u,
             eps_abs=eps,
             eps_rel=10 * eps,
-            scaled_termination=True,
+            scaling=0,
             max_iter=max_iter,
             warm_starting=True,
             polishing=False,
@@ -137,57 +139,67 @@ class LtvMpc:
 
     # ----------------------------------------------------------------- structure
     def _build_pattern(self) -> None:
-        """Build P (upper triangle) and A once; remember where each value lives."""
-        N, n = self.N, 3 * self.N
+        """Build P (upper triangle), A, l and u once, equilibrated; note the α/β-dependent slots.
+
+        OSQP solves the scaled problem z = D z̃: c·D P D, E A D, c·D q, E l, E u, with D, E,
+        c from :func:`_equilibrate`. The entries that depend on α or β are affine in one
+        feature each (β², α², αβ, β, α, per step); ``_terms`` hold their slots, scaled
+        constants and scaled coefficients for :meth:`_set_matrices`.
+        """
+        N, n, w, dt = self.N, 3 * self.N, self.weights, self.dt
         iu, ix, i_s = self._iu, self._ix, self._is
         # P entries: diag(u), diag(x), (u_{i-1}, u_i) for i ≥ 1, (u_i, x_i) for i ≥ 1
         # (the x_i·u_i cross term of R; x_i = z[ix[i-1]] pairs with u_i = z[iu[i]]).
         rows = np.concatenate([iu, ix, iu[:-1], ix[:-1], i_s])
         cols = np.concatenate([iu, ix, iu[1:], iu[1:], i_s])
-        self._P, self._p_slots = _csc_with_slots(rows, cols, (n, n))
+        p_const = np.concatenate(
+            [
+                2 * w.T * np.where(np.arange(N) < N - 1, 2.0, 1.0),  # + 2R β_i²
+                np.full(N, 2 * w.Q),  # + 2R α_{i+1}² for i < N-1
+                np.full(N - 1, -2 * w.T),
+                np.zeros(N - 1),  # − 2R α_i β_i
+                np.full(N, 2 * w.W),
+            ]
+        )
+        self._P, p_slots = _csc_with_slots(rows, cols, p_const, (n, n))
         # A rows 0..N-1: dynamics; N..2N-1: speed bounds; 2N..3N-1: increment bounds;
         # 3N..4N-1: the band x_i − s_i ≤ x_p + band.
-        r = np.arange(N)
+        r, ones = np.arange(N), np.ones(N)
         a_rows = np.concatenate(
             [r, r, r[1:], N + r, 2 * N + r, 2 * N + r[1:], 3 * N + r, 3 * N + r]
         )
         a_cols = np.concatenate([ix, iu, ix[:-1], iu, iu, iu[:-1], ix, i_s])
-        self._A, self._a_slots = _csc_with_slots(a_rows, a_cols, (4 * N, n))
-        self._l = np.zeros(4 * N)
-        self._u = np.zeros(4 * N)
-        self._l[N : 2 * N], self._u[N : 2 * N] = self.v_min, self.v_max
-        self._l[3 * N :] = -np.inf
-        self._P.data[:] = self._p_values(self._alpha, self._beta)
-        self._A.data[:] = self._a_values(self._alpha, self._beta)
+        # The dynamics' u_i entry is − β_i Δt, its x_i entry − 1 + α_i Δt.
+        a_const = np.concatenate([ones, 0 * ones, -ones[1:], ones, ones, -ones[1:], ones, -ones])
+        self._A, a_slots = _csc_with_slots(a_rows, a_cols, a_const, (4 * N, n))
+        D, E, c = _equilibrate(self._P, self._A, _EQUILIBRATION_PASSES)
+        p_factor, a_factor = c * D[rows] * D[cols], E[a_rows] * D[a_cols]
+        self._P.data[p_slots] *= p_factor
+        self._A.data[a_slots] *= a_factor
+        P, A = self._P.data, self._A.data
+        self._terms = [  # in the order of the features in `_set_matrices`
+            _Affine(P, p_slots, p_factor, np.s_[:N], 2 * w.R),  # × β_i²
+            _Affine(P, p_slots, p_factor, np.s_[N : 2 * N - 1], 2 * w.R),  # × α_{i+1}²
+            _Affine(P, p_slots, p_factor, np.s_[3 * N - 1 : 4 * N - 2], -2 * w.R),  # × α_i β_i
+            _Affine(A, a_slots, a_factor, np.s_[N : 2 * N], -dt),  # × β_i
+            _Affine(A, a_slots, a_factor, np.s_[2 * N : 3 * N - 1], dt),  # × α_{i+1}
+        ]
+        self._set_matrices(self._alpha, self._beta)
+        du = self.a_max * dt
+        self._E = E
+        self._l = E * np.concatenate([0 * ones, self.v_min * ones, -du * ones, 0 * ones])
+        self._l[3 * N :] = -osqp.constant("OSQP_INFTY")  # the band has no lower bound
+        self._u = E * np.concatenate([0 * ones, self.v_max * ones, du * ones, 0 * ones])
+        self._q_scale = c * D  # q̃ = c·D q
+        self._z_scale = D  # z = D z̃
+        self._y_scale = E / c  # y = E ỹ / c
 
-    def _p_values(self, alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
-        w, N = self.weights, self.N
-        diag_u = 2 * w.T * np.where(np.arange(N) < N - 1, 2.0, 1.0) + 2 * w.R * beta**2
-        diag_x = 2 * w.Q + np.concatenate([2 * w.R * alpha[1:] ** 2, [0.0]])
-        off_uu = np.full(N - 1, -2 * w.T)
-        off_xu = -2 * w.R * alpha[1:] * beta[1:]
-        values = np.concatenate([diag_u, diag_x, off_uu, off_xu, np.full(N, 2 * w.W)])
-        out = np.empty_like(values)
-        out[self._p_slots] = values
-        return out
-
-    def _a_values(self, alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
-        N, dt = self.N, self.dt
-        values = np.concatenate(
-            [
-                np.ones(N),
-                -beta * dt,
-                -(1 - alpha[1:] * dt),
-                np.ones(N),
-                np.ones(N),
-                -np.ones(N - 1),
-                np.ones(N),
-                -np.ones(N),
-            ]
-        )
-        out = np.empty_like(values)
-        out[self._a_slots] = values
-        return out
+    def _set_matrices(self, alpha: np.ndarray, beta: np.ndarray) -> None:
+        """Write the α/β-dependent entries of the scaled P and A, in place."""
+        a1, b1 = alpha[1:], beta[1:]
+        features = (beta * beta, a1 * a1, a1 * b1, beta, a1)
+        for term, feature in zip(self._terms, features, strict=True):
+            term.write(feature)
 
     # ----------------------------------------------------------------- solving
     def solve(
@@ -212,54 +224,59 @@ class LtvMpc:
         beta = self._over_horizon("beta", beta)
         u_prev = min(max(u_prev, self.v_min), self.v_max)
         if not (np.array_equal(alpha, self._alpha) and np.array_equal(beta, self._beta)):
-            self._alpha, self._beta = alpha.copy(), beta.copy()
-            self._solver.update(Px=self._p_values(alpha, beta), Ax=self._a_values(alpha, beta))
-        q = self._q
+            self._alpha[:], self._beta[:] = alpha, beta
+            self._set_matrices(alpha, beta)
+            self._solver.update(Px=self._P.data, Ax=self._A.data)
+        q, E = self._q, self._E
         q_u = 2 * w.R * beta * d
         q_u[0] += -2 * w.R * beta[0] * alpha[0] * x0 - 2 * w.T * u_prev
         q_x = -2 * w.Q * x_p
         q_x[:-1] += -2 * w.R * alpha[1:] * d[1:]
-        q[self._iu], q[self._ix] = q_u, q_x  # the slacks' entries stay 0
+        q[0::3], q[1::3] = q_u, q_x  # the slacks' entries stay 0
+        q *= self._q_scale
         rhs = self._l[:N]
         np.multiply(d, dt, out=rhs)
         rhs[0] += (1 - alpha[0] * dt) * x0
-        du = self.a_max * dt
+        rhs *= E[:N]
         self._u[:N] = rhs
-        self._l[2 * N], self._u[2 * N] = u_prev - du, u_prev + du
-        self._l[2 * N + 1 : 3 * N], self._u[2 * N + 1 : 3 * N] = -du, du
+        du = self.a_max * dt
+        self._l[2 * N], self._u[2 * N] = (u_prev - du) * E[2 * N], (u_prev + du) * E[2 * N]
         # A leader out of reach (x far above the band) would need slacks growing to tens of
         # metres, which stalls ADMM; beyond `band_relax` the band follows x0 instead, so
         # the slack the QP carries is at most `band_relax`.
-        self._u[3 * N : 4 * N] = (
-            x_p + self.band + max(0.0, x0 - x_p[0] - self.band - self.band_relax)
-        )
+        band = self._u[3 * N :]
+        np.add(x_p, self.band + max(0.0, x0 - x_p[0] - self.band - self.band_relax), out=band)
+        band *= E[3 * N :]
         self._solver.update(q=q, l=self._l, u=self._u)
         if self._z_prev is not None:
             # The previous plan advanced one step, its last step repeated; the same for
-            # each of the four constraint blocks' duals.
+            # each of the four constraint blocks' duals; both in the scaled coordinates.
             z, zw = self._z_prev, self._z_warm
             zw[:-3], zw[-3:] = z[3:], z[-3:]
+            zw /= self._z_scale
             y, yw = self._y_prev.reshape(4, N), self._y_warm.reshape(4, N)
             yw[:, :-1], yw[:, -1] = y[:, 1:], y[:, -1]
+            self._y_warm /= self._y_scale
             self._solver.warm_start(x=zw, y=self._y_warm)
         result = self._solver.solve(raise_error=False)
-        status = str(result.info.status)
-        ok = result.info.status_val in _USABLE and not self.inject_failure
+        info = result.info
+        status = str(info.status)
+        ok = info.status_val in _USABLE and not self.inject_failure
         if self.inject_failure:
             status = "injected failure"
             self.inject_failure = False
-        z = np.asarray(result.x, float) if ok else np.full(3 * N, np.nan)
-        if ok and not np.all(np.isfinite(z)):
+        z = result.x * self._z_scale if ok else np.full(3 * N, np.nan)
+        if ok and not np.isfinite(z).all():
             ok, status = False, "non-finite solution"
         if ok:
-            self._z_prev, self._y_prev = z.copy(), np.asarray(result.y, float).copy()
+            self._z_prev, self._y_prev = z, result.y * self._y_scale
         sol = MpcSolution(
             success=ok,
             status=status,
             u=z[self._iu],
             x=z[self._ix],
-            iterations=int(result.info.iter),
-            solve_time_s=float(result.info.run_time),
+            iterations=int(info.iter),
+            solve_time_s=float(info.run_time),
         )
         self.last = sol
         return sol
@@ -300,7 +317,61 @@ still feasible to the bounds' tolerance. It is reported in the status, not a fal
 Everything else (max iterations, infeasible, non-convex, …) is a failure."""
 
 
-def _csc_with_slots(rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]):
+_EQUILIBRATION_PASSES = 2
+"""Ruiz passes: on the demo's closed loop, 2–3 passes need the fewest ADMM iterations
+(OSQP's default of 10 over-equilibrates this chain-structured problem)."""
+
+
+class _Affine:
+    """Entries of a scaled matrix's ``data`` that are ``constant + coefficient × feature``.
+
+    ``slots`` maps the pattern's entries to ``data``; ``part`` picks this group of them,
+    ``factor`` holds their scale factors; the constants are what ``data`` holds now.
+    """
+
+    __slots__ = ("coefficient", "constant", "data", "slots")
+
+    def __init__(self, data, slots, factor, part, coefficient: float) -> None:
+        self.data, self.slots = data, slots[part]
+        self.constant = data[self.slots].copy()
+        self.coefficient = coefficient * factor[part]
+
+    def write(self, feature: np.ndarray) -> None:
+        self.data[self.slots] = self.constant + self.coefficient * feature
+
+
+def _equilibrate(P, A, passes: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """Ruiz equilibration of the KKT matrix [P Aᵀ; A 0] and a cost scale, as OSQP does.
+
+    Returns D (variables), E (constraints) and c (cost) such that c·D P D and E A D have
+    rows and columns of similar size: ADMM converges in far fewer iterations on those.
+    Computed once for the nominal α, β; ``P`` is the upper triangle.
+    """
+    P = (P + sp.triu(P, k=1).T).tocsc()
+    D, E, c = np.ones(P.shape[0]), np.ones(A.shape[0]), 1.0
+
+    def scaled():
+        return c * (sp.diags(D) @ P @ sp.diags(D)), sp.diags(E) @ A @ sp.diags(D)
+
+    for _ in range(passes):
+        Ps, As = scaled()
+        D = D / np.sqrt(_bounded(np.maximum(_inf_norms(Ps, 0), _inf_norms(As, 0))))
+        E = E / np.sqrt(_bounded(_inf_norms(As, 1)))
+        Ps, _ = scaled()
+        c = c / float(_bounded(np.mean(_inf_norms(Ps, 0))))
+    return D, E, c
+
+
+def _inf_norms(matrix, axis: int) -> np.ndarray:
+    return np.asarray(abs(matrix).max(axis=axis).todense()).ravel()
+
+
+def _bounded(norms):
+    """Norms as scale divisors: tiny ones (empty rows) count as 1, huge ones are capped."""
+    return np.where(norms < 1e-4, 1.0, np.minimum(norms, 1e4))
+
+
+def _csc_with_slots(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, shape):
     """A CSC matrix with the given structural entries, and each entry's slot in ``.data``.
 
     Entries are kept structural even when their value is zero, so later value updates
@@ -308,7 +379,7 @@ def _csc_with_slots(rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]):
     """
     order = np.lexsort((rows, cols))
     indptr = np.searchsorted(cols[order], np.arange(shape[1] + 1))
-    matrix = sp.csc_matrix((np.ones(len(rows)), rows[order], indptr), shape=shape)
+    matrix = sp.csc_matrix((values[order].astype(float), rows[order], indptr), shape=shape)
     slots = np.empty(len(rows), dtype=np.int64)
     slots[order] = np.arange(len(rows))
     return matrix, slots
