@@ -109,6 +109,10 @@ class LtvMpc:
         self._solver = osqp.OSQP()
         # OSQP's own scaling is off: it would re-equilibrate the matrices on every Px/Ax
         # update (most of that update's cost); `_build_pattern` scales once instead.
+        # The duality-gap test (OSQP ≥ 1.0) is off: with the band's slack priced over the
+        # whole horizon the objective is large and the gap lags the primal and dual
+        # residuals, which alone decide "solved" (as before 1.0) at the same plan accuracy.
+        # Termination is checked every 5 iterations: a well warm-started step stops there.
         self._solver.setup(
             self._P,
             np.zeros(3 * N),
@@ -118,12 +122,13 @@ class LtvMpc:
             eps_abs=eps,
             eps_rel=10 * eps,
             scaling=0,
+            check_dualgap=False,
             max_iter=max_iter,
             warm_starting=True,
             polishing=False,
             adaptive_rho=True,
             adaptive_rho_tolerance=2.0,
-            check_termination=10,
+            check_termination=5,
             verbose=False,
         )
         self._z_prev: np.ndarray | None = None
