@@ -106,14 +106,14 @@ class LtvMpc:
         self._alpha = np.zeros(N)
         self._beta = -np.ones(N)
         self._build_pattern()
-        self._solver = osqp.OSQP()
+        solver = osqp.OSQP()
         # OSQP's own scaling is off: it would re-equilibrate the matrices on every Px/Ax
         # update (most of that update's cost); `_build_pattern` scales once instead.
         # The duality-gap test (OSQP ≥ 1.0) is off: with the band's slack priced over the
         # whole horizon the objective is large and the gap lags the primal and dual
         # residuals, which alone decide "solved" (as before 1.0) at the same plan accuracy.
         # Termination is checked every 5 iterations: a well warm-started step stops there.
-        self._solver.setup(
+        solver.setup(
             self._P,
             np.zeros(3 * N),
             self._A,
@@ -131,6 +131,10 @@ class LtvMpc:
             check_termination=5,
             verbose=False,
         )
+        # The per-step calls go to the extension object the wrapper delegates to (osqp is
+        # pinned): the wrapper's update() and solve() spend ~40 µs a step in Python
+        # (clipping l and u, copying certificates, building info namespaces).
+        self._solver = solver._solver
         self._z_prev: np.ndarray | None = None
         self._y_prev: np.ndarray | None = None
         # Buffers reused every step: the per-step work is a few vector writes, no allocation.
@@ -231,7 +235,7 @@ class LtvMpc:
         if not (np.array_equal(alpha, self._alpha) and np.array_equal(beta, self._beta)):
             self._alpha[:], self._beta[:] = alpha, beta
             self._set_matrices(alpha, beta)
-            self._solver.update(Px=self._P.data, Ax=self._A.data)
+            self._solver.update_data_mat(P_x=self._P.data, P_i=None, A_x=self._A.data, A_i=None)
         q, E = self._q, self._E
         q_u = 2 * w.R * beta * d
         q_u[0] += -2 * w.R * beta[0] * alpha[0] * x0 - 2 * w.T * u_prev
@@ -252,7 +256,7 @@ class LtvMpc:
         band = self._u[3 * N :]
         np.add(x_p, self.band + max(0.0, x0 - x_p[0] - self.band - self.band_relax), out=band)
         band *= E[3 * N :]
-        self._solver.update(q=q, l=self._l, u=self._u)
+        self._solver.update_data_vec(q=q, l=self._l, u=self._u)
         if self._z_prev is not None:
             # The previous plan advanced one step, its last step repeated; the same for
             # each of the four constraint blocks' duals; both in the scaled coordinates.
@@ -263,25 +267,25 @@ class LtvMpc:
             yw[:, :-1], yw[:, -1] = y[:, 1:], y[:, -1]
             self._y_warm /= self._y_scale
             self._solver.warm_start(x=zw, y=self._y_warm)
-        result = self._solver.solve(raise_error=False)
-        info = result.info
-        status = str(info.status)
+        self._solver.solve()
+        info = self._solver.info
+        status = info.status
         ok = info.status_val in _USABLE and not self.inject_failure
         if self.inject_failure:
             status = "injected failure"
             self.inject_failure = False
-        z = result.x * self._z_scale if ok else np.full(3 * N, np.nan)
+        z = self._solver.solution.x * self._z_scale if ok else np.full(3 * N, np.nan)
         if ok and not np.isfinite(z).all():
             ok, status = False, "non-finite solution"
         if ok:
-            self._z_prev, self._y_prev = z, result.y * self._y_scale
+            self._z_prev, self._y_prev = z, self._solver.solution.y * self._y_scale
         sol = MpcSolution(
             success=ok,
             status=status,
             u=z[self._iu],
             x=z[self._ix],
-            iterations=int(info.iter),
-            solve_time_s=float(info.run_time),
+            iterations=info.iter,
+            solve_time_s=info.run_time,
         )
         self.last = sol
         return sol
