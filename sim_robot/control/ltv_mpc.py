@@ -232,7 +232,7 @@ class LtvMpc:
         alpha = self._over_horizon("alpha", alpha)
         beta = self._over_horizon("beta", beta)
         u_prev = min(max(u_prev, self.v_min), self.v_max)
-        if not (np.array_equal(alpha, self._alpha) and np.array_equal(beta, self._beta)):
+        if not ((alpha == self._alpha).all() and (beta == self._beta).all()):
             self._alpha[:], self._beta[:] = alpha, beta
             self._set_matrices(alpha, beta)
             self._solver.update_data_mat(P_x=self._P.data, P_i=None, A_x=self._A.data, A_i=None)
@@ -293,7 +293,7 @@ class LtvMpc:
     def _over_horizon(self, name: str, value: np.ndarray | float) -> np.ndarray:
         """``value`` for each of the N steps: a scalar is held constant (in a reused buffer)."""
         out = self._horizon[name]
-        if np.ndim(value) == 0:
+        if isinstance(value, (int, float)) or np.ndim(value) == 0:  # the first test is cheap
             out.fill(value)
             return out
         array = np.asarray(value, float)
