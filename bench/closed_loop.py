@@ -15,16 +15,29 @@ NOTES = """\
 ticks at the MPC's Δt = 0.2 s while tracking and at 20 ms while crossing a joint or
 stopping (the plant sub-steps finely near joints by itself). The demo rail has a splice
 every 4 m, so most of the hour is spent in crossings at the fine tick; `tick_share_crossing`
-says how many ticks that is. `realtime_factor` = sim_seconds / wall_seconds."""
+says how many ticks that is. `realtime_factor` = sim_seconds / wall_seconds.
+`mpc_mean_iterations` is OSQP's mean iteration count over the hour's `mpc_solves`.
+On 2026-12-13, three runs interleaved with three on ltv_mpc as it was before (main at
+b205949) gave 306–313× real time, 29.2 iterations a solve (before 230–233×, 47.4)."""
 
 SIM_S = 3600.0
 
 
 def run() -> dict:
     loop = ClosedLoop(load_scenario("demo"), "mpc", keep_truth=False)
+    mpc = loop.stack.tracking.mpc
     modes: collections.Counter[str] = collections.Counter()
+    seen, solves, iterations = None, 0, 0
+
+    def on_tick(_tick) -> None:
+        nonlocal seen, solves, iterations
+        modes.update((loop.stack.mode.value,))
+        if mpc.last is not seen:  # a new solve this tick
+            seen = mpc.last
+            solves, iterations = solves + 1, iterations + seen.iterations
+
     t0 = time.perf_counter()
-    ticks = loop.run(SIM_S, lambda _tick: modes.update((loop.stack.mode.value,)))
+    ticks = loop.run(SIM_S, on_tick)
     wall = time.perf_counter() - t0
     status = loop.status
     return {
@@ -37,5 +50,7 @@ def run() -> dict:
         "posts_detected": status.posts_detected,
         "crossing_retries": status.crossing_retries,
         "mpc_fallbacks": status.mpc_fallbacks,
+        "mpc_solves": solves,
+        "mpc_mean_iterations": iterations / max(solves, 1),
         "final_mode": status.mode,
     }

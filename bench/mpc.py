@@ -4,7 +4,9 @@ One receding-horizon problem, N = 300, Δt = 0.2 s: Q (x − x_p)² + R (d − u
 T (u_k − u_{k−1})² + W s² with x_{k+1} = x_k + Δt (d_k − u_k), 0 ≤ u ≤ 0.95, the soft band
 x − s ≤ x_p + 0.05 (following x₀ beyond 0.1 m of excess). The inputs of each step
 (x₀, d, u_prev) come from a closed loop on the integrator plant with the paper's periodic
-leader, the same sequence for all three.
+leader, the same sequence for all three. A second run of ours adds predicted joint
+crossings (β = 0 on the horizon steps inside one, the window moving every step), which
+changes P and A on every step.
 """
 
 from __future__ import annotations
@@ -20,35 +22,58 @@ NAME = "mpc"
 SUMMARY = "LTV-MPC per-step time (N = 300) vs do-mpc (IPOPT) and CVXPY (OSQP), same QP"
 NOTES = """\
 Ours: the interleaved sparse formulation of `sim_robot/control/ltv_mpc.py` (states,
-inputs and band slacks as variables, dynamics as equalities: a banded KKT), set up once,
-only `q`, `l`, `u` updated per step, warm-started with the shifted plan. CVXPY: the same
-QP written with `cp.Parameter`s (DPP, so it compiles once) solved by the same OSQP with
-warm start. do-mpc: the same model as a discrete do-mpc model (`set_rterm` for T, the band
-as a soft nonlinear constraint, which do-mpc prices linearly) solved by IPOPT, its default.
-Baselines get fewer steps (their per-step time is long); medians are compared.
-The figures move with the shared machine's load: on 2026-12-12 repeated runs gave our
-median 0.32–0.46 ms, p99 0.9–3.2 ms, 13–19× against CVXPY and 90–185× against do-mpc."""
+inputs and band slacks as variables, dynamics as equalities: a banded KKT), equilibrated
+and set up once, only `q`, `l`, `u` updated per step (and, when α or β change, the few
+P/A entries that depend on them, then one refactorisation), warm-started with the shifted
+plan. `ours_beta_varying_*`: the same loop with a predicted joint crossing (β = 0, its
+known motion in d) moving through the horizon, so P and A change on every step.
+CVXPY: the same QP written with `cp.Parameter`s (DPP, so it compiles once) solved by the
+same OSQP with warm start, on every step of the same sequence. do-mpc: the same model as a
+discrete do-mpc model (`set_rterm` for T, the band as a soft nonlinear constraint, which
+do-mpc prices linearly) solved by IPOPT, its default, on 40 consecutive steps; its ratio is
+against our median on those steps. Medians are compared. `ours_p99_ms`: the leader starts
+or stops on 1 % of the steps, and those solves take 35–75 OSQP iterations against 5–10;
+so the p99 sits at the edge of that 1 % and moves with the machine's hiccups.
+The figures move with the shared machine's load. On 2026-12-13, three runs interleaved
+with three of the same benchmark on ltv_mpc as it was before (main at b205949) gave: our
+median 0.147–0.148 ms (before 0.262–0.270), p99 0.70–2.5 ms (1.9–3.2), 16.4–16.7×
+against CVXPY (9.2–9.6×), 139–140× against do-mpc (119–122×); β changing every step:
+median 0.56–0.57 ms, 28 iterations (3.8 ms, 192 iterations)."""
 
 _N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=300.0)
+_CROSS_EVERY, _CROSS_STEPS, _CROSS_SPEED = 40, 15, 0.37
+"""A 3 s joint crossing every 8 s at its own mean speed (the demo's splices, roughly)."""
+_DO_MPC_STEPS = slice(150, 190)
+"""IPOPT takes ~30 ms a step: do-mpc runs 40 consecutive steps (a leader stop among them)."""
 
 
 def _leader(t: float) -> float:
     return 0.0 if (t % 41.6) > 33.6 else 0.9
 
 
-def _ours(steps: int) -> tuple[list[float], list[tuple[float, float, float]]]:
+def _ours(steps: int, crossings: bool = False):
+    """Our closed loop on the integrator plant: step times, iterations, each step's inputs.
+
+    With ``crossings`` the horizon steps inside a crossing get β = 0 and the crossing's
+    speed as known motion (d − v), as the motion stack gives them; the plant follows.
+    """
     mpc = LtvMpc(N=_N, dt=_DT, weights=_W, v_min=0.0, v_max=_VMAX, band=_BAND, band_relax=_RELAX)
-    x, u, times, inputs = 0.0, 0.0, [], []
+    x, u, times, iterations, inputs = 0.0, 0.0, [], [], []
+    ahead = np.arange(_N)
     for k in range(steps):
         d = _leader(k * _DT)
         inputs.append((x, d, u))
+        inside = crossings & ((k + ahead) % _CROSS_EVERY < _CROSS_STEPS)
+        d_ahead = d - _CROSS_SPEED * inside if crossings else d
+        beta = np.where(inside, 0.0, -1.0) if crossings else -1.0
         t0 = time.perf_counter()
-        sol = mpc.solve(x, d, u, _XP)
+        sol = mpc.solve(x, d_ahead, u, _XP, beta=beta)
         times.append(time.perf_counter() - t0)
+        iterations.append(sol.iterations)
         u = float(sol.u[0]) if sol.success else mpc.fallback_plan(u, 1)[0]
-        x += _DT * (d - u)
-    return times, inputs
+        x += _DT * (d - (_CROSS_SPEED if inside[0] else u))
+    return times, iterations, inputs
 
 
 def _cvxpy(inputs) -> list[float]:
@@ -125,21 +150,26 @@ def _do_mpc(inputs) -> list[float]:
 
 
 def run() -> dict:
-    ours, inputs = _ours(1500)
-    sample = inputs[150 : 150 + 40]
-    cvx = _cvxpy(sample)
-    dmpc = _do_mpc(sample[:10])
-    ours_ms = np.array(ours) * 1e3
-    med = float(np.median(ours_ms))
-    cvx_med, dmpc_med = float(np.median(cvx) * 1e3), float(np.median(dmpc) * 1e3)
+    ours, iterations, inputs = _ours(1500)
+    crossing, crossing_iterations, _ = _ours(1500, crossings=True)
+    cvx = np.array(_cvxpy(inputs)) * 1e3
+    dmpc = np.array(_do_mpc(inputs[_DO_MPC_STEPS])) * 1e3
+    ours_ms, crossing_ms = np.array(ours) * 1e3, np.array(crossing) * 1e3
+    med, med_dmpc_steps = float(np.median(ours_ms)), float(np.median(ours_ms[_DO_MPC_STEPS]))
+    cvx_med, dmpc_med = float(np.median(cvx)), float(np.median(dmpc))
     return {
         "ours_median_ms": med,
         "ours_p99_ms": float(np.percentile(ours_ms, 99)),
         "ours_steps": len(ours),
+        "ours_mean_iterations": float(np.mean(iterations)),
+        "ours_beta_varying_median_ms": float(np.median(crossing_ms)),
+        "ours_beta_varying_p99_ms": float(np.percentile(crossing_ms, 99)),
+        "ours_beta_varying_mean_iterations": float(np.mean(crossing_iterations)),
         "do_mpc_median_ms": dmpc_med,
         "do_mpc_steps": len(dmpc),
+        "ours_median_on_do_mpc_steps_ms": med_dmpc_steps,
         "cvxpy_median_ms": cvx_med,
         "cvxpy_steps": len(cvx),
-        "speedup_vs_do_mpc": dmpc_med / med,
+        "speedup_vs_do_mpc": dmpc_med / med_dmpc_steps,
         "speedup_vs_cvxpy": cvx_med / med,
     }
