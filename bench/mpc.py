@@ -102,7 +102,7 @@ def _cvxpy(inputs) -> list[float]:
         band_ub = _XP + _BAND + max(0.0, xv - _XP - _BAND - _RELAX)
         x0.value, d.value, up.value, ub.value = xv, dv, uv, band_ub
         t0 = time.perf_counter()
-        prob.solve(solver=cp.OSQP, warm_start=True, eps_abs=1e-4, eps_rel=1e-3)
+        prob.solve(solver=cp.OSQP, warm_start=True, eps_abs=5e-5, eps_rel=5e-4)  # as ours
         times.append(time.perf_counter() - t0)
     return times
 

@@ -54,8 +54,11 @@ class MpcConfig:
     allow_reverse: bool = False
     """Honour a negative v_min while tracking. Off: the tracking bound is max(v_min, 0),
     because a joint is crossed forward only and reversing would re-cross posts."""
-    eps: float = 1e-4
-    """OSQP absolute tolerance (m, m/s); the relative one is 10× this."""
+    eps: float = 5e-5
+    """OSQP absolute tolerance (m, m/s); the relative one is 10× this. 5e-5, not 1e-4: the
+    solver checks termination every 5 iterations, and at 1e-4 a warm-started solve could
+    stop before its plan had moved far enough (tracking on demo without the leader's plan:
+    speed-fluctuation reduction 2.3 points below the eps = 1e-6 figure; 0.5 at 5e-5)."""
     extrapolate_s: float = 2.0
     """The forecast d(t) = d̂ + ḋ̂·min(t, this), kept within [0, observer bound]: a
     braking or starting leader is expected to go on for about one ramp."""

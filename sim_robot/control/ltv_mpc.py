@@ -85,7 +85,7 @@ class LtvMpc:
         a_max: float = 0.5,
         band: float = 0.1,
         band_relax: float = 0.1,
-        eps: float = 1e-4,
+        eps: float = 5e-5,
         max_iter: int = 4000,
     ) -> None:
         if N < 2:
