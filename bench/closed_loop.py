@@ -18,7 +18,7 @@ every 4 m, so most of the hour is spent in crossings at the fine tick; `tick_sha
 says how many ticks that is. `realtime_factor` = sim_seconds / wall_seconds.
 `mpc_mean_iterations` is OSQP's mean iteration count over the hour's `mpc_solves`.
 On 2026-12-13, three runs interleaved with three on ltv_mpc as it was before (main at
-b205949) gave 306–313× real time, 29.2 iterations a solve (before 230–233×, 47.4)."""
+b205949) gave 263–270× real time, 36.3 iterations a solve (before 215–232×, 47.4)."""
 
 SIM_S = 3600.0
 

@@ -36,9 +36,9 @@ or stops on 1 % of the steps, and those solves take 35–75 OSQP iterations agai
 so the p99 sits at the edge of that 1 % and moves with the machine's hiccups.
 The figures move with the shared machine's load. On 2026-12-13, three runs interleaved
 with three of the same benchmark on ltv_mpc as it was before (main at b205949) gave: our
-median 0.147–0.148 ms (before 0.262–0.270), p99 0.70–2.5 ms (1.9–3.2), 16.4–16.7×
-against CVXPY (9.2–9.6×), 139–140× against do-mpc (119–122×); β changing every step:
-median 0.56–0.57 ms, 28 iterations (3.8 ms, 192 iterations)."""
+median 0.145–0.148 ms (before 0.263–0.271), p99 0.79–0.81 ms (2.1–2.5), 17.0–17.7×
+against CVXPY (9.3–9.7×), 138–140× against do-mpc (118–123×); β changing every step:
+median 0.65–0.66 ms, 34 iterations (3.84 ms, 192 iterations)."""
 
 _N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=300.0)
