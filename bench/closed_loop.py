@@ -17,8 +17,13 @@ stopping (the plant sub-steps finely near joints by itself). The demo rail has a
 every 4 m, so most of the hour is spent in crossings at the fine tick; `tick_share_crossing`
 says how many ticks that is. `realtime_factor` = sim_seconds / wall_seconds.
 `mpc_mean_iterations` is OSQP's mean iteration count over the hour's `mpc_solves`.
-On 2026-12-13, three runs interleaved with three on ltv_mpc as it was before (main at
-b205949) gave 263–270× real time, 36.3 iterations a solve (before 215–232×, 47.4)."""
+On 2026-12-13, on the demo scenario as it then was (leader at 0.8 m/s, ≈ 294 joints an
+hour), three runs interleaved with three on ltv_mpc as it was before (main at b205949)
+gave 263–270× real time, 36.3 iterations a solve (before 215–232×, 47.4). The same day
+the demo leader was slowed to 0.4 m/s and set off 24 m ahead (a plan a robot crossing a
+splice every 4 m can follow), so an hour now holds fewer joints and fewer fine ticks, and
+the MPC also sees the joints ahead and the surveyed path: figures from then on are not
+comparable with the earlier ones."""
 
 SIM_S = 3600.0
 
