@@ -345,14 +345,19 @@ def reproduce(*, quick: bool = False) -> tuple[dict, dict]:
     comp, comp_traces = compensation_study(quick=quick)
     crossing = crossing_study(n_joints=100 if quick else 1000, seeds=2 if quick else 4)
     curves = crossing.pop("curves")
-    demo, _ = tracking_study(load_scenario("demo"), quick=quick, crossings=True)
+    demo, demo_traces = tracking_study(load_scenario("demo"), quick=quick, crossings=True)
     results = {
         "tracking": tracking,
         "compensation": comp,
         "crossing": crossing,
         "scenarios": {"demo": demo},
     }
-    return results, {"tracking": traces, "compensation": comp_traces, "crossing_curves": curves}
+    return results, {
+        "tracking": traces,
+        "compensation": comp_traces,
+        "crossing_curves": curves,
+        "demo": demo_traces,
+    }
 
 
 # ---------------------------------------------------------------------------- PID tuning

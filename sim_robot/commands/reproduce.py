@@ -165,4 +165,21 @@ def write_plots(out: Path, traces: dict) -> list[Path]:
     ax.set_title("MRAC obstacle crossing from different approach speeds")
     ax.legend(fontsize=8)
     save(fig, "fig13_crossing.png")
+    fig, ax = plt.subplots(3, 1, figsize=(9, 10))
+    for key, label in (("pid", "PID"), ("mpc", "LTV-MPC (plan shared)")):
+        t = traces["demo"][key]
+        ax[0].plot(t.t, t.x, lw=0.6, label=label)
+        window = (t.t >= t.t[-1] / 2) & (t.t < t.t[-1] / 2 + 120.0)
+        ax[1].plot(t.t[window], t.x[window], lw=1.0, label=label)
+        ax[2].plot(t.t[window], t.u[window], lw=1.0, label=label)
+    for a in ax[:2]:
+        a.axhline(25.0, color="k", lw=0.6, ls="--")
+        a.set_ylim(23.0, 26.5)
+        a.set_ylabel("x (m)")
+    ax[0].legend(loc="lower right")
+    ax[1].set_title("two minutes of it: each dip of v_f is a joint crossed")
+    ax[2].set_ylabel("v_f set-point (m/s)")
+    ax[2].set_xlabel("t (s)")
+    ax[0].set_title("Tracking with the joints crossed (demo scenario, the whole run)")
+    save(fig, "fig14_demo_crossings.png")
     return paths

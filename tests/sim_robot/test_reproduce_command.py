@@ -90,4 +90,5 @@ def test_quick_reproduction_prints_the_issues_keys_as_json(tmp_path):
         "fig11_compensation.png",
         "fig12_pid_tracking.png",
         "fig13_crossing.png",
+        "fig14_demo_crossings.png",
     ]
