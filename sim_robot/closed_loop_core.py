@@ -66,13 +66,17 @@ def control_config(scenario: Scenario, params: MotionParams | None) -> ControlCo
 class ClosedLoopCore:
     """A simulated robot under the real motion stack, one control tick per :meth:`step`."""
 
-    def __init__(self, scenario: str, controller: str = "mpc") -> None:
+    def __init__(
+        self, scenario: str, controller: str = "mpc", *, leader_plan: bool = False
+    ) -> None:
+        """``leader_plan``: share the leader's planned speeds with the MPC every session."""
         try:
             self._default = load_scenario(scenario)
         except ScenarioError as exc:
             raise CoreRefusal(f"scenario: {exc}") from exc
         self._controller = controller
-        self._loop = ClosedLoop(self._default, controller, start=False)
+        self._leader_plan = leader_plan
+        self._loop = ClosedLoop(self._default, controller, start=False, leader_preview=leader_plan)
         self._session: str | None = None
         self._last: Tick | None = None
         self._mode_cause: str | None = None
@@ -99,7 +103,9 @@ class ClosedLoopCore:
         except ScenarioError as exc:
             raise CoreRefusal(f"scenario: {exc}") from exc
         config = control_config(chosen, params)
-        self._loop = ClosedLoop(chosen, self._controller, control=config)
+        self._loop = ClosedLoop(
+            chosen, self._controller, control=config, leader_preview=self._leader_plan
+        )
         self._session, self._last, self._range = session_id, None, None
 
     def end(self) -> None:

@@ -38,6 +38,10 @@ class RobotSettings(BaseSettings):
     """Scenario a session runs when ``start_session`` names none."""
     speed: Annotated[float, Field(gt=0.0, le=MAX_SPEED)] = 1.0
     """Simulated seconds per wall second."""
+    leader_plan: bool = True
+    """The simulated crew shares its vehicle's planned speeds (its stops) with the motion
+    stack over the collaborative link, as the paper's primary set-up has it; false: the
+    MPC works from the range alone."""
     telemetry_hz: Annotated[float, Field(ge=1.0, le=50.0)] = 10.0
     outbox: Path | None = None
     """SQLite outbox file; default ``var/sim_robot/<robot_id>.outbox.sqlite``."""

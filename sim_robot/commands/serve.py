@@ -94,7 +94,7 @@ def main(args: argparse.Namespace) -> int:
         return 2
     configure_json_logging(settings.log_level)
     try:
-        core = ClosedLoopCore(settings.scenario)
+        core = ClosedLoopCore(settings.scenario, leader_plan=settings.leader_plan)
     except CoreRefusal as exc:
         log.error("cannot load the scenario", extra={"error": str(exc)})
         return 2

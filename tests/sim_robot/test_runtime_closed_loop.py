@@ -88,3 +88,11 @@ def test_stack_events_become_contract_events_and_mode_changes_stay_with_the_runt
     assert EventKind.CROSSING_RESULT in kinds
     assert EventKind.MODE_CHANGED not in kinds
     assert core.status().mode_cause is not None
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_the_leaders_plan_is_shared_with_the_stack_only_when_asked(shared):
+    core = ClosedLoopCore("demo", leader_plan=shared)
+    core.begin("s-1", None, None)
+    stack = core._loop.stack
+    assert (stack.tracking.preview is not None) == shared
