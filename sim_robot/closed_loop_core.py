@@ -214,6 +214,9 @@ class ClosedLoopCore:
         stack = self._loop.stack.status
         truth = self._loop.robot.truth()
         m = self._last.measurements if self._last is not None else None
+        # Between sessions no leader is being tracked: the simulated vehicle of the last (or
+        # next) session is not reported, or an idle robot would show it driving away.
+        tracking = self._session is not None
         return CoreStatus(
             t_s=self._loop.t_s,
             mode=Mode(stack.mode),
@@ -221,15 +224,15 @@ class ClosedLoopCore:
             speed_mps=(m.wheel_speed_mps if m is not None else 0.0),
             speed_cmd_mps=stack.speed_cmd_mps,
             torque_enabled=stack.torque_enabled,
-            range_m=self._fresh_range(),
-            control_distance_m=stack.control_distance_est_m,
+            range_m=self._fresh_range() if tracking else None,
+            control_distance_m=stack.control_distance_est_m if tracking else None,
             control_distance_target_m=stack.control_distance_target_m,
             motor_current_a=(m.motor_current_a if m is not None else 0.0),
             overcurrent=bool(m is not None and m.overcurrent),
             battery_soc=min(1.0, max(0.0, truth.battery_soc)),
             posts_counted=stack.posts_detected,
             standstill=abs(truth.robot_speed_mps) < _STANDSTILL_MPS,
-            leader_chainage_m=truth.leader_chainage_m - self._start_m,
+            leader_chainage_m=truth.leader_chainage_m - self._start_m if tracking else None,
             fault_cause=stack.fault_cause if stack.mode == Mode.FAULT else None,
             holds=stack.holds,
             mode_cause=self._mode_cause,

@@ -96,3 +96,16 @@ def test_the_leaders_plan_is_shared_with_the_stack_only_when_asked(shared):
     core.begin("s-1", None, None)
     stack = core._loop.stack
     assert (stack.tracking.preview is not None) == shared
+
+
+def test_between_sessions_no_leader_is_reported():
+    core = ClosedLoopCore("demo")
+    for _ in range(50):
+        core.step(Gate.RUN)
+    idle = core.status()
+    assert idle.range_m is None and idle.control_distance_m is None
+    assert idle.leader_chainage_m is None
+    core.begin("s-1", None, None)
+    for _ in range(20):
+        core.step(Gate.RUN)
+    assert core.status().range_m is not None and core.status().leader_chainage_m is not None
