@@ -125,6 +125,12 @@ class SceneView:
         server.scene.set_up_direction("+z")
         # The view lives in an iframe of the dashboard: keep Viser's panel out of the way.
         server.gui.configure_theme(control_width="small", show_share_button=False)
+        # A panel with nothing of ours in it opens on Viser's connection details instead of
+        # minimising; a legend gives it content and the operator a key to the scene.
+        server.gui.add_markdown(
+            "Robots on the median guardrail, their leaders in the emergency lane. "
+            "Drag to orbit, scroll to zoom."
+        )
         server.gui.main_panel.minimize()
         server.initial_camera.position = (-9.0, 6.5, 4.5)
         server.initial_camera.look_at = (7.0, -3.0, 0.6)
