@@ -80,7 +80,8 @@ class CrossingForecast:
         """Roll ``plan_u`` (the speeds planned for the horizon's steps) forward from
         ``odometry_m``; a step that reaches a splice (``next_splice_m``, then every panel)
         starts a crossing of the learnt duration, during which the robot moves at the
-        crossing speed instead of the plan's."""
+        crossing speed instead of the plan's. The result is one buffer, rewritten by every
+        call: use it before the next."""
         m, dt = self._model, self.dt
         m.beta.fill(-1.0)
         m.known_motion_mps.fill(0.0)
