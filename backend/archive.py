@@ -257,6 +257,20 @@ class Archive:
         page = await self._read(db.list_defects, self.engine, **filters)
         return [_jsonable(asdict(r)) for r in page.items]
 
+    async def session_defects(self, session_id: str) -> list[dict[str, Any]]:
+        """Every defect of one session, read page by page (the report lists them all)."""
+        await self.session(session_id)
+        rows: list[db.DefectRow] = []
+        after = None
+        while True:
+            page = await self._read(
+                db.list_defects, self.engine, session_id=session_id, after_id=after, limit=1000
+            )
+            rows += page.items
+            if page.next_after_id is None:
+                return [_jsonable(asdict(r)) for r in rows]
+            after = page.next_after_id
+
     async def acknowledge_defect(self, defect_id: int, by: str) -> dict[str, Any]:
         row = await self._write(db.acknowledge_defect, self.engine, defect_id, by=by)
         return _jsonable(asdict(row))

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Depends, HTTPException, Query, status
-from fastapi.responses import StreamingResponse
+from fastapi.responses import HTMLResponse, StreamingResponse
 
 from backend.archive import NotFound
 from backend.deps import ArchiveDep
+from backend.session_report import render_report
 
 router = APIRouter(prefix="/api/sessions", tags=["archive"])
 
@@ -99,6 +101,21 @@ async def measurements_csv(
         iter(rows),
         media_type="text/csv",
         headers={"Content-Disposition": f'attachment; filename="{session_id}.csv"'},
+    )
+
+
+@router.get("/{session_id}/report.html", response_class=HTMLResponse)
+async def report(session_id: str, archive: ArchiveDep) -> HTMLResponse:
+    """The session's inspection report: one self-contained HTML document to print or file."""
+    try:
+        session = await archive.session(session_id)
+        defects = await archive.session_defects(session_id)
+        posts = await archive.posts(session_id)
+    except NotFound as exc:
+        raise _404(exc) from exc
+    html = render_report(session, defects, posts, datetime.now(UTC))
+    return HTMLResponse(
+        html, headers={"Content-Disposition": f'inline; filename="{session_id}-report.html"'}
     )
 
 

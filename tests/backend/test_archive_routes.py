@@ -141,3 +141,22 @@ def test_defects_are_listed_and_acknowledged_once_with_the_operator_token(backen
     assert "already" in again.json()["detail"]
     open_ones = get(backend, "/api/defects", session_id="S1", acknowledged="false").json()
     assert fail[0]["id"] not in {d["id"] for d in open_ones["data"]}
+
+
+def test_the_session_report_is_one_html_document_with_every_defect_and_post(backend):
+    reply = get(backend, "/api/sessions/S1/report.html")
+    assert reply.status_code == 200 and reply.headers["content-type"].startswith("text/html")
+    html = reply.text
+    assert "<title>Guardrail inspection report — G30 up K1+204.0 – K1+360.0</title>" in html
+    assert "china-jtt281-jtgd81" in html and ">S1<" in html
+    defects = html.split("<h2>Defects")[1].split("<h2>Posts")[0]
+    posts = html.split("<h2>Posts")[1]
+    assert defects.count('class="fail">fail<') == len(THIN_POSTS)
+    for post in sorted(THIN_POSTS):
+        assert f"K1+{200 + 4 * post:05.1f}" in defects  # origin 1200 m + 4 m a post
+    assert posts.count("<tr><td") == POSTS
+    assert "<script" not in html and "http" not in html.split("</head>")[0]
+
+
+def test_the_report_of_an_unknown_session_is_404(backend):
+    assert get(backend, "/api/sessions/nope/report.html").status_code == 404

@@ -107,7 +107,11 @@ export class ArchiveView {
     const track = h("canvas", { id: "archive-track", class: "track" });
     this.detailBox.replaceChildren(
       h("section", { class: "panel" }, h("h2", {}, "Track — control distance and speed (min–max per bucket)"), track),
-      h("section", { class: "panel" }, h("h2", {}, "Measurements — ", h("span", { class: "target" }, sessionId)), measurements),
+      h("section", { class: "panel" },
+        h("h2", {}, "Measurements — ", h("span", { class: "target" }, sessionId), " ",
+          h("a", { class: "button", id: "report-link", target: "_blank", rel: "noopener",
+            href: `/api/sessions/${encodeURIComponent(sessionId)}/report.html` }, "Inspection report")),
+        measurements),
       h("div", { class: "two-col" },
         h("section", { class: "panel" }, h("h2", {}, "Per post"), posts),
         h("section", { class: "panel" }, h("h2", {}, "Defects"), defects),

@@ -1,0 +1,155 @@
+"""A session's inspection report: one self-contained HTML document to print or file.
+
+The maintenance engineer's record of a run: where and when it went, by which standard,
+what was measured, every defect with its rule and threshold, and the worst reading of each
+post. It is rendered from the archive's own summaries (``session``, ``defects``,
+``posts``), so it says nothing the REST API does not; inline CSS, no script, no external
+resource, so it opens the same offline, in a mail client or from a file share.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from datetime import UTC, datetime
+from html import escape
+from typing import Any
+
+__all__ = ["chainage_label", "render_report"]
+
+_KIND_NAMES = {
+    "plate_thickness": "plate thickness",
+    "coating_thickness": "zinc coating",
+    "centre_height": "beam centre height",
+    "post_tilt": "post tilt",
+}
+_UNITS = {"plate_thickness": "mm", "coating_thickness": "µm", "centre_height": "mm",
+          "post_tilt": "°"}  # fmt: skip
+
+_STYLE = """
+body { font: 14px/1.4 system-ui, sans-serif; margin: 2em; color: #111; }
+h1 { font-size: 1.5em; margin: 0 0 .2em; } h2 { font-size: 1.15em; margin: 1.6em 0 .4em; }
+table { border-collapse: collapse; width: 100%; }
+th, td { border-bottom: 1px solid #ccc; padding: .25em .5em; text-align: left; }
+td.n { text-align: right; font-variant-numeric: tabular-nums; }
+.fail { color: #b00020; font-weight: 600; } .warning { color: #a05a00; font-weight: 600; }
+.ok { color: #1b7a34; } .meta th { width: 14em; font-weight: 500; color: #444; }
+footer { margin-top: 2em; color: #666; font-size: .85em; }
+@media print { body { margin: 1cm; } }
+"""
+
+
+def chainage_label(origin_m: float, offset_m: float | None) -> str:
+    """Highway chainage ``K12+016.2`` of a point ``offset_m`` along a route from its origin."""
+    if offset_m is None:
+        return "—"
+    total = origin_m + offset_m
+    km, m = divmod(total, 1000.0)
+    return f"K{int(km)}+{m:05.1f}"
+
+
+def _when(value: str | None) -> str:
+    """An archive timestamp (ISO 8601) to the second, in UTC."""
+    if value is None:
+        return "—"
+    return datetime.fromisoformat(value).astimezone(UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
+
+
+def _num(value: float | None, digits: int = 2) -> str:
+    return "—" if value is None else f"{value:.{digits}f}"
+
+
+def _rows(cells: Iterable[Iterable[str]]) -> str:
+    return "\n".join("<tr>" + "".join(row) + "</tr>" for row in cells)
+
+
+def _td(text: Any, cls: str = "") -> str:
+    attr = f' class="{cls}"' if cls else ""
+    return f"<td{attr}>{escape(str(text))}</td>"
+
+
+def render_report(
+    session: dict[str, Any],
+    defects: list[dict[str, Any]],
+    posts: list[dict[str, Any]],
+    generated_at: datetime,
+) -> str:
+    """The report of one session from the archive's ``session``, ``defects`` and ``posts``."""
+    route = session["route"]
+    origin = float(route["chainage_origin_m"])
+    where = f"{route['highway_code']} {route['direction']}"
+    span = (
+        f"{chainage_label(origin, session['chainage_min_m'])} – "
+        f"{chainage_label(origin, session['chainage_max_m'])}"
+    )
+    meta = [
+        ("Session", session["id"]),
+        ("Robot", session["robot_id"]),
+        ("Route", f"{where}, from {chainage_label(origin, 0.0)}, {route['length_m']:.0f} m"),
+        ("Inspected", span),
+        ("Started", _when(session["started_at"])),
+        ("Ended", _when(session["ended_at"]) if session["ended_at"] else "— (still open)"),
+        ("Status", session["status"]),
+        ("Standard", session["standard_profile"]),
+    ]
+    summary = [
+        ("Measurements", session["measurements"]),
+        ("Posts inspected", session["posts_inspected"]),
+        ("Warnings", session["warnings"]),
+        ("Fails", session["fails"]),
+        ("Defects (unacknowledged)", f"{session['defects']} ({session['unacknowledged_defects']})"),
+        ("Records rejected", session["rejected_records"]),
+    ]
+    defect_rows = [
+        [
+            _td(d["post_number"] if d["post_number"] is not None else "—", "n"),
+            _td(chainage_label(origin, d["chainage_m"])),
+            _td(d["kind"].replace("_", " ")),
+            _td(_KIND_NAMES.get(d["measurement_kind"], d["measurement_kind"])),
+            _td(f"{_num(d['value'])} {_UNITS.get(d['measurement_kind'], '')}", "n"),
+            _td(f"{_num(d['threshold'])} {_UNITS.get(d['measurement_kind'], '')}", "n"),
+            _td(d["severity"], d["severity"]),
+            _td(d["rule_id"]),
+            _td(
+                f"{d['acknowledged_by']}, {_when(d['acknowledged_at'])}"
+                if d["acknowledged_by"]
+                else "—"
+            ),
+        ]
+        for d in sorted(defects, key=lambda d: (d["chainage_m"] is None, d["chainage_m"] or 0.0))
+    ]
+    post_rows = [
+        [
+            _td(p["post_number"], "n"),
+            _td(chainage_label(origin, p["chainage_m"])),
+            _td(_num(p["plate_thickness_mm_min"]), "n"),
+            _td(_num(p["coating_thickness_um_min"], 0), "n"),
+            _td(f"{_num(p['centre_height_mm_min'], 0)} – {_num(p['centre_height_mm_max'], 0)}"),
+            _td(_num(p["post_tilt_deg_max_abs"]), "n"),
+            _td("yes" if p["detected"] else "missed"),
+            _td(p["defects"], "n"),
+            _td(p["verdict"], p["verdict"]),
+        ]
+        for p in posts
+    ]
+    title = f"Guardrail inspection report — {where} {span}"
+    no_defects = '<tr><td colspan="9">none</td></tr>'
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>{escape(title)}</title>
+<style>{_STYLE}</style></head>
+<body>
+<h1>{escape(title)}</h1>
+<table class="meta">{_rows([f"<th>{escape(k)}</th>", _td(v)] for k, v in meta)}</table>
+<h2>Summary</h2>
+<table class="meta">{_rows([f"<th>{escape(k)}</th>", _td(v)] for k, v in summary)}</table>
+<h2>Defects ({len(defects)})</h2>
+<table><thead><tr><th>Post</th><th>Chainage</th><th>Defect</th><th>Measurement</th>
+<th>Value</th><th>Threshold</th><th>Severity</th><th>Rule</th><th>Acknowledged</th></tr>
+</thead><tbody>{_rows(defect_rows) or no_defects}</tbody></table>
+<h2>Posts ({len(posts)})</h2>
+<table><thead><tr><th>Post</th><th>Chainage</th><th>Plate min (mm)</th>
+<th>Zinc min (µm)</th><th>Centre height (mm)</th><th>Tilt max (°)</th><th>Detected</th>
+<th>Defects</th><th>Verdict</th></tr></thead><tbody>{_rows(post_rows)}</tbody></table>
+<footer>Generated {escape(generated_at.isoformat(timespec="seconds"))} from the inspection
+archive. Thresholds and rule identifiers are those of the standard named above.</footer>
+</body></html>
+"""
