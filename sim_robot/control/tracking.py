@@ -15,7 +15,7 @@ from sim_robot.control.crossing_forecast import HorizonModel
 from sim_robot.control.ltv_mpc import LtvMpc, MpcSolution, MpcWeights
 from sim_robot.control.pid import PidTracker
 
-__all__ = ["LeaderPreview", "MpcTracking", "PidTracking", "TrackingStep"]
+__all__ = ["LeaderPreview", "MpcTracking", "PidTracking", "Tracking", "TrackingStep"]
 
 LeaderPreview = Callable[[np.ndarray], np.ndarray]
 """The leader's planned speed (m/s, along its own path) at the given controller times."""
@@ -34,14 +34,31 @@ class TrackingStep:
         self.fallback = fallback
 
 
-class MpcTracking:
+class Tracking:
+    """What both trackers share: their settings, the period Δt, the leader's plan (if
+    shared) and the solve-failure counts the supervisor watches (always 0 for the PID)."""
+
+    name: str
+
+    def __init__(self, config: ControlConfig) -> None:
+        self.config = config
+        self.preview: LeaderPreview | None = None
+        self.consecutive_failures = 0
+        self.failures = 0
+
+    @property
+    def dt(self) -> float:
+        return self.config.mpc.dt
+
+
+class MpcTracking(Tracking):
     """LTV-MPC tracking (eq. 14–17) with the disturbance forecast and the stated fallback."""
 
     name = "mpc"
 
     def __init__(self, config: ControlConfig) -> None:
+        super().__init__(config)
         c = config.mpc
-        self.config = config
         self.mpc = LtvMpc(
             N=c.N,
             dt=c.dt,
@@ -53,19 +70,12 @@ class MpcTracking:
             a_max=c.a_max,
             eps=c.eps,
         )
-        self.preview: LeaderPreview | None = None
         self._horizon_s = np.arange(c.N) * c.dt
         self._plan_t: float | None = None
         self._plan_u = np.zeros(c.N)
         """The last good plan's inputs (made at ``_plan_t``)."""
         self._plan = np.zeros(c.N)
         self._since_good = 0
-        self.consecutive_failures = 0
-        self.failures = 0
-
-    @property
-    def dt(self) -> float:
-        return self.config.mpc.dt
 
     def forecast(self, t_s: float, d_hat: float, d_rate: float, rho: float) -> np.ndarray:
         """d over the horizon: the estimate extrapolated, or the leader's plan if previewed.
@@ -139,24 +149,17 @@ class MpcTracking:
         self._since_good = self.mpc.N
 
 
-class PidTracking:
+class PidTracking(Tracking):
     """The PID baseline with the MPC's constraints (speed bounds, |Δv| ≤ a_max Δt)."""
 
     name = "pid"
 
     def __init__(self, config: ControlConfig) -> None:
+        super().__init__(config)
         c = config.mpc
-        self.config = config
         self.pid = PidTracker(
             config.pid, dt=c.dt, v_min=c.tracking_v_min, v_max=c.tracking_v_max, a_max=c.a_max
         )
-        self.preview: LeaderPreview | None = None
-        self.consecutive_failures = 0
-        self.failures = 0
-
-    @property
-    def dt(self) -> float:
-        return self.config.mpc.dt
 
     def forecast(self, t_s: float, d_hat: float, d_rate: float, rho: float) -> float:
         return d_hat
