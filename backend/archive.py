@@ -212,19 +212,24 @@ class Archive:
         page = await self._read(db.find_measurements, self.engine, session_id, **query)
         return {"data": [_jsonable(asdict(r)) for r in page.items], "next": page.next_cursor}
 
+    async def _every_page(
+        self, fn: Callable[..., Any], *args: Any, cursor: str, next_cursor: str, **kwargs: Any
+    ) -> list[list[Any]]:
+        """All pages of a keyset query: ``fn(..., **{cursor: c})`` until ``next_cursor`` is None."""
+        pages, after = [], None
+        while True:
+            page = await self._read(fn, self.engine, *args, **kwargs, **{cursor: after}, limit=1000)
+            pages.append(page.items)
+            after = getattr(page, next_cursor)
+            if after is None:
+                return pages
+
     async def measurements_csv(self, session_id: str, **filters: Any) -> Iterator[str]:
         """Every measurement the filters select, as CSV lines, read page by page."""
         await self.session(session_id)
-        pages: list[list[db.MeasurementRow]] = []
-        after = None
-        while True:
-            page = await self._read(
-                db.find_measurements, self.engine, session_id, **filters, after=after, limit=1000
-            )
-            pages.append(page.items)
-            if page.next_cursor is None:
-                break
-            after = page.next_cursor
+        pages = await self._every_page(
+            db.find_measurements, session_id, **filters, cursor="after", next_cursor="next_cursor"
+        )
         return _csv_lines(pages)
 
     async def posts(self, session_id: str) -> list[dict[str, Any]]:
@@ -260,16 +265,10 @@ class Archive:
     async def session_defects(self, session_id: str) -> list[dict[str, Any]]:
         """Every defect of one session, read page by page (the report lists them all)."""
         await self.session(session_id)
-        rows: list[db.DefectRow] = []
-        after = None
-        while True:
-            page = await self._read(
-                db.list_defects, self.engine, session_id=session_id, after_id=after, limit=1000
-            )
-            rows += page.items
-            if page.next_after_id is None:
-                return [_jsonable(asdict(r)) for r in rows]
-            after = page.next_after_id
+        pages = await self._every_page(
+            db.list_defects, session_id=session_id, cursor="after_id", next_cursor="next_after_id"
+        )
+        return [_jsonable(asdict(r)) for page in pages for r in page]
 
     async def acknowledge_defect(self, defect_id: int, by: str) -> dict[str, Any]:
         row = await self._write(db.acknowledge_defect, self.engine, defect_id, by=by)
