@@ -14,6 +14,8 @@ from datetime import UTC, datetime
 from html import escape
 from typing import Any
 
+from robot_api import UNITS
+
 __all__ = ["chainage_label", "render_report"]
 
 _KIND_NAMES = {
@@ -22,8 +24,9 @@ _KIND_NAMES = {
     "centre_height": "beam centre height",
     "post_tilt": "post tilt",
 }
-_UNITS = {"plate_thickness": "mm", "coating_thickness": "µm", "centre_height": "mm",
-          "post_tilt": "°"}  # fmt: skip
+_SYMBOLS = {"um": "µm", "deg": "°"}
+_UNITS = {kind.value: _SYMBOLS.get(unit, unit) for kind, unit in UNITS.items()}
+"""Each kind's unit as the contract sends it, written for people."""
 
 _STYLE = """
 body { font: 14px/1.4 system-ui, sans-serif; margin: 2em; color: #111; }

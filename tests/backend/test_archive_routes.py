@@ -152,6 +152,7 @@ def test_the_session_report_is_one_html_document_with_every_defect_and_post(back
     defects = html.split("<h2>Defects")[1].split("<h2>Posts")[0]
     posts = html.split("<h2>Posts")[1]
     assert defects.count('class="fail">fail<') == len(THIN_POSTS)
+    assert defects.count(">3.20 mm<") == len(THIN_POSTS)  # the value in its unit
     for post in sorted(THIN_POSTS):
         assert f"K1+{200 + 4 * post:05.1f}" in defects  # origin 1200 m + 4 m a post
     assert posts.count("<tr><td") == POSTS
