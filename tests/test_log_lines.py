@@ -1,4 +1,5 @@
-"""Both services write the same JSON line shape, so one log pipeline reads them both."""
+"""Both services write the same JSON line shape (one formatter, in the contract's package),
+so one log pipeline reads them both."""
 
 import json
 import logging
@@ -17,6 +18,7 @@ def _record():
 
 
 def test_backend_and_robot_lines_have_the_same_keys_and_carry_extras():
+    assert BackendFormatter is RobotFormatter
     backend = json.loads(BackendFormatter().format(_record()))
     robot = json.loads(RobotFormatter().format(_record()))
     assert set(backend) == set(robot) == {"ts", "level", "logger", "msg", "port"}

@@ -30,6 +30,7 @@ def test_package_exports_exactly_its_public_names():
         "common",
         "errors",
         "events",
+        "log_lines",
         "records",
         "stream",
         "telemetry",
