@@ -80,10 +80,11 @@ class MpcConfig:
     without the plan that comes from d̂, whose noise (≈ 0.55 m per crossing on ``demo``,
     against 0.23 m with the plan) the asymmetric band turns into running too close.
     ``always`` / ``off`` for comparison."""
-    crossing_prior_s: float = 3.0
-    crossing_prior_m: float = 1.1
+    crossing_prior_s: float = 2.4
+    crossing_prior_m: float = 0.8
     """A crossing's duration and travel before the first one is learnt (the MRAC's
-    approach, 1 s hold and re-acceleration at the default joint and end speeds)."""
+    just-in-time approach, 1 s hold and re-acceleration at the default joint and end
+    speeds; the `demo` run's means are 2.4 s and 0.81 m)."""
     crossing_learning_rate: float = 0.2
     """Weight of each completed crossing in the learnt duration and travel."""
 
@@ -129,6 +130,10 @@ class SupervisorConfig:
     """Failed solves in a row (5 s at Δt = 0.2 s) before the fallback becomes a fault."""
     crossing_period_s: float = 0.02
     """Tick the runtime should use in crossing and stopping modes."""
+    approach_start: str = "just_in_time"
+    """When a post signal starts the crossing: ``just_in_time`` (once the splice is the
+    MRAC's approach distance ahead; tracking keeps the speed until then) or ``at_post``
+    (at the signal, the detector's whole lead before the splice; see ``joint_watch``)."""
 
 
 _BOUNDS: dict[str, tuple[float, float]] = {
@@ -166,12 +171,16 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "mrac.success_ratio": (0.0, 1.0),
     "mrac.max_failures": (1, 100),
     "mrac.gamma_max": (0.0, 10.0),
+    "mrac.post_lead_m": (0.0, 5.0),
+    "mrac.no_joint_margin_m": (0.0, 5.0),
+    "mrac.approach_settle_s": (0.0, 10.0),
     "supervisor.inspect_every_n_posts": (0, 10000),
 }
 _DEFAULT_BOUNDS = (-1e9, 1e9)
 _CHOICES: dict[str, tuple[str, ...]] = {
     "observer.compensation": ("exact", "linearised"),
     "mpc.crossing_preview": ("off", "with_leader_plan", "always"),
+    "supervisor.approach_start": ("just_in_time", "at_post"),
 }
 
 FLAT_KEYS: dict[str, tuple[str, str]] = {

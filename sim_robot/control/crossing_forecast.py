@@ -22,6 +22,8 @@ average), starting from the config's prior.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 __all__ = ["CrossingForecast", "HorizonModel"]
@@ -47,6 +49,7 @@ class CrossingForecast:
         N: int,
         dt: float,
         panel_length_m: float,
+        post_lead_m: float,
         prior_duration_s: float,
         prior_distance_m: float,
         learning_rate: float,
@@ -57,6 +60,8 @@ class CrossingForecast:
                 f"{prior_duration_s}, {prior_distance_m}"
             )
         self.N, self.dt, self.panel_length_m = N, dt, panel_length_m
+        self.post_lead_m = post_lead_m
+        """The farthest before a joint a crossing starts (at the post signal)."""
         self.duration_s, self.distance_m = prior_duration_s, prior_distance_m
         self.learning_rate = learning_rate
         self.learnt = 0
@@ -76,28 +81,37 @@ class CrossingForecast:
         self.distance_m += a * (distance_m - self.distance_m)
         self.learnt += 1
 
-    def model(self, next_splice_m: float, odometry_m: float, plan_u: np.ndarray) -> HorizonModel:
+    def model(
+        self,
+        next_joint_m: float,
+        odometry_m: float,
+        plan_u: np.ndarray,
+        approach_m: Callable[[float], float],
+    ) -> HorizonModel:
         """Roll ``plan_u`` (the speeds planned for the horizon's steps) forward from
-        ``odometry_m``; a step that reaches a splice (``next_splice_m``, then every panel)
-        starts a crossing of the learnt duration, during which the robot moves at the
-        crossing speed instead of the plan's. The result is one buffer, rewritten by every
-        call: use it before the next."""
+        ``odometry_m``; a step that comes within ``approach_m(its speed)`` of a joint
+        (``next_joint_m``, then every panel) starts a crossing of the learnt duration,
+        during which the robot moves at the crossing speed instead of the plan's. The
+        result is one buffer, rewritten by every call: use it before the next."""
         m, dt = self._model, self.dt
         m.beta.fill(-1.0)
         m.known_motion_mps.fill(0.0)
         m.crossing.fill(False)
         v_c, steps = self.speed_mps, max(1, round(self.duration_s / dt))
-        p, splice, k = odometry_m, max(next_splice_m, odometry_m), 0
+        p, joint, k = odometry_m, next_joint_m, 0
         while k < self.N:
-            if p >= splice - 1e-9:  # reached (to rounding) by the start of step k
+            speed = max(float(plan_u[k]), 0.0)
+            # approach_m is at most the post lead: only steps that near a joint ask it
+            near = p >= joint - self.post_lead_m - 1e-9
+            if near and p >= joint - approach_m(speed) - 1e-9:  # reached (to rounding)
                 end = min(self.N, k + steps)
                 m.beta[k:end] = 0.0
                 m.known_motion_mps[k:end] = v_c
                 m.crossing[k:end] = True
                 p += v_c * dt * (end - k)
-                splice += self.panel_length_m
+                joint += self.panel_length_m
                 k = end
                 continue
-            p += max(float(plan_u[k]), 0.0) * dt
+            p += speed * dt
             k += 1
         return m

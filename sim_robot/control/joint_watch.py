@@ -1,6 +1,13 @@
 """When must a crossing start? Fig. 8's post signal, and the two backups the plant needs.
 
-``post_detected``: the ultrasonic post signal. ``post_missed``: a panel length of travel
+``post_detected``: the ultrasonic post signal, which comes the detector's lead
+(``mrac.post_lead_m``) before the splice. With ``supervisor.approach_start =
+"just_in_time"`` (the default) the crossing starts once the splice is only the MRAC's
+approach distance ahead (:meth:`~sim_robot.control.mrac.MracConfig.approach_distance_m`:
+enough to settle at the joint speed); until then tracking keeps the speed. Crawling the
+whole lead at the joint speed cost about 1 s per joint, during which the leader drives on
+and the tracker has no authority. ``"at_post"`` starts at the signal, as Fig. 8 draws it.
+``post_missed``: a panel length of travel
 past where the next signal was due without one (a missed echo, or a missing post, still has
 its splice). ``stalled``: the wheels lag the set-point by more than the speed loop ever does,
 at near-peak current (the climbing hub spins, the body stands) — the robot is against a step
@@ -33,14 +40,30 @@ class JointWatch:
         """Odometry of the post that started the crossing under way, if a post did."""
         self.mid_panel_posts = 0
         self._splice_seen = False
+        self._due: tuple[float, float] | None = None
+        """(post odometry, joint odometry) of a splice signalled and not yet approached."""
+        self.joint_ahead_m: float | None = None
+        """With the cause just returned: how far ahead of the front axle the joint is
+        expected (None: at the post lead, or unknown)."""
 
     @property
-    def next_splice_m(self) -> float | None:
-        """Odometry where the next crossing is due (one panel past the last splice post),
-        or None before any post signal has placed the splices or while crossings are off."""
+    def next_joint_m(self) -> float | None:
+        """Odometry of the next splice step: the one signalled and not yet approached, else
+        one panel past the last splice post (plus the post lead); None before any post
+        signal has placed the splices or while crossings are off."""
         if not (self._splice_seen and self.config.supervisor.cross_at_posts):
             return None
-        return self._last_post_odo + self.config.supervisor.panel_length_m
+        if self._due is not None:
+            return self._due[1]
+        lead = self.config.mrac.post_lead_m
+        return self._last_post_odo + self.config.supervisor.panel_length_m + lead
+
+    def approach_distance_m(self, speed_mps: float) -> float:
+        """How far before the joint a crossing at ``speed_mps`` starts."""
+        mrac = self.config.mrac
+        if self.config.supervisor.approach_start == "at_post":
+            return mrac.post_lead_m
+        return min(mrac.approach_distance_m(speed_mps), mrac.post_lead_m)
 
     def cause(self, m: Measurements, last_cmd_mps: float, dt: float) -> str | None:
         """Call every tracking tick; the reason to start a crossing now, or None."""
@@ -52,13 +75,18 @@ class JointWatch:
             self.mid_panel_posts += 1
         if not sup.cross_at_posts:
             return None
-        self._crossing_post_odo = m.odometry_m if splice else None
+        self._crossing_post_odo, self.joint_ahead_m = None, None
         if splice:
+            self._due = (m.odometry_m, m.odometry_m + self.config.mrac.post_lead_m)
+        if self._due is not None and self._approach_due(m, last_cmd_mps):
+            (self._crossing_post_odo, joint), self._due = self._due, None
+            self.joint_ahead_m = joint - m.odometry_m
             return "post_detected"
         if self._last_post_odo is None:
             self._last_post_odo = m.odometry_m
         if m.odometry_m - self._last_post_odo > sup.panel_length_m + sup.post_miss_margin_m:
             self._last_post_odo += sup.panel_length_m  # where the missed signal belonged
+            self.joint_ahead_m = self._last_post_odo + self.config.mrac.post_lead_m - m.odometry_m
             return "post_missed"
         pushing = (
             last_cmd_mps - m.wheel_speed_mps > sup.stall_speed_gap_mps
@@ -70,10 +98,22 @@ class JointWatch:
             return "stalled"
         return None
 
+    def _approach_due(self, m: Measurements, last_cmd_mps: float) -> bool:
+        """Whether the signalled joint is within the approach distance, or would be before
+        the next tracking tick (at the faster of the wheel speed and the set-point)."""
+        v = max(m.wheel_speed_mps, last_cmd_mps, 0.0)
+        ahead = self._due[1] - m.odometry_m - v * self.config.mpc.dt
+        return ahead <= self.approach_distance_m(v)
+
     def note_post(self, odometry_m: float) -> None:
         """A post signal outside tracking (e.g. during a crossing) still re-anchors."""
         if self._at_splice(odometry_m):
             self._last_post_odo, self._splice_seen = odometry_m, True
+
+    def crossing_started(self) -> None:
+        """A crossing started for another cause (a missed post, a stall) takes the joint
+        signalled, if any, with it."""
+        self._due = None
 
     def crossing_done(self, outcome: str) -> None:
         """A crossing that met its step (``crossed``) anchors the splice phase at its post."""

@@ -67,6 +67,7 @@ class MotionStack:
             N=c.N,
             dt=c.dt,
             panel_length_m=self.config.supervisor.panel_length_m,
+            post_lead_m=self.config.mrac.post_lead_m,
             prior_duration_s=c.crossing_prior_s,
             prior_distance_m=c.crossing_prior_m,
             learning_rate=c.crossing_learning_rate,
@@ -303,18 +304,26 @@ class MotionStack:
 
     def _crossings_ahead(self, m: Measurements) -> HorizonModel | None:
         """The predicted crossings on the MPC's horizon, when the MPC is to see them."""
-        splice = self.joint_watch.next_splice_m
-        if splice is None or not isinstance(self.tracking, MpcTracking):
+        joint = self.joint_watch.next_joint_m
+        if joint is None or not isinstance(self.tracking, MpcTracking):
             return None
         wanted = self.config.mpc.crossing_preview
         if wanted == "off" or (wanted == "with_leader_plan" and self.tracking.preview is None):
             return None
         plan = self.tracking.planned_speeds(self._t, self._plan_u)
-        return self.crossing_forecast.model(splice, m.odometry_m, plan)
+        return self.crossing_forecast.model(
+            joint, m.odometry_m, plan, self.joint_watch.approach_distance_m
+        )
 
     def _enter_crossing(self, m: Measurements, cause: str) -> None:
         self._transition("post_detected", cause)
-        self.crossing.start(m.wheel_speed_mps, m.odometry_m, stalled=cause == "stalled")
+        self.joint_watch.crossing_started()
+        self.crossing.start(
+            m.wheel_speed_mps,
+            m.odometry_m,
+            stalled=cause == "stalled",
+            joint_ahead_m=self.joint_watch.joint_ahead_m,
+        )
         self._cross_start = (self._t, m.odometry_m, self.observer.d_mps)
         self._lead_travel = 0.0
         self._interrupted_crossing = True

@@ -7,8 +7,11 @@ A crossing is a small sequence of phases, one control step each ``dt``:
                the step on inertia); the adaptive law runs at a *low* rate (the paper:
                "higher acceleration and lower adaptive rate" before the joint). It waits for
                the acceleration jump of the front axle meeting the splice step; without one
-               within ``no_joint_distance_m`` the step was too small to matter and the
-               crossing ends ("no_jump").
+               by the time the rear axle would be past the expected joint (+ a margin) the
+               step was too small to matter and the crossing ends ("no_jump"). The
+               supervisor starts the approach just early enough to settle at the joint
+               speed (:meth:`MracConfig.approach_distance_m`), not at the post signal, so
+               the robot does not crawl the detector's whole lead at the joint speed.
 ``hold``       after the jump the command is frozen for ``hold_steps`` (vibration).
 ``accelerate`` the reference model goes to the end speed with the adaptive law at its
                *high* rate; once the reference has settled the attempt is judged: success
@@ -53,9 +56,15 @@ class MracConfig:
     earlier once the reference model is within 5 % of the end speed."""
     cycle_steps: int = 1000
     """The control cycle: an attempt without a jump ends after this many steps."""
-    no_joint_distance_m: float = 1.0
-    """Travel after the post signal without an acceleration jump after which the crossing
-    ends: post-detector lead (0.6 m) + wheelbase (0.3 m) + margin."""
+    post_lead_m: float = 0.6
+    """Where the splice stands ahead of the front axle at the post signal: the post
+    detector looks this far ahead (the robot's build)."""
+    no_joint_margin_m: float = 0.1
+    """Without an acceleration jump, the crossing ends once the rear axle is this far past
+    where the joint was expected (expected joint + wheelbase + this)."""
+    approach_settle_s: float = 0.3
+    """Time at the joint speed, armed, before the front axle is due at the step; what the
+    just-in-time approach leaves for the speed loop's lag and the joint's position error."""
     success_ratio: float = 0.6
     max_failures: int = 3
     tau_ref_s: float = 0.25
@@ -90,6 +99,17 @@ class MracConfig:
     backoff_speed_mps: float = 0.15
     retry_speed_step_mps: float = 0.05
     v_max: float = 1.0
+
+    def approach_distance_m(self, speed_mps: float) -> float:
+        """Travel the approach needs from ``speed_mps`` to be armed at the joint speed for
+        ``approach_settle_s``: the reference model's way into the 10 % arming band, the
+        speed loop's lag behind it, then the settling time at the joint speed."""
+        v_j, gap = self.joint_speed_mps, abs(speed_mps - self.joint_speed_mps)
+        band = 0.1 * v_j
+        t_arm = self.tau_ref_s * math.log(gap / band) if gap > band else 0.0
+        ramp = (speed_mps - v_j) * self.tau_ref_s * (1.0 - math.exp(-t_arm / self.tau_ref_s))
+        lag = max(speed_mps - v_j, 0.0) * self.tau_plant_s
+        return max(v_j * t_arm + ramp + lag, 0.0) + v_j * self.approach_settle_s
 
     @property
     def A_model(self) -> float:
@@ -126,10 +146,21 @@ class MracCrossing:
         self.failures = 0
         self.saturations = 0
 
-    def start(self, speed_mps: float, odometry_m: float, stalled: bool = False) -> None:
-        """Begin at a post, from the current measured speed; ``stalled``: the robot is
-        already pressed against a step it met unannounced, so it backs off first."""
+    def start(
+        self,
+        speed_mps: float,
+        odometry_m: float,
+        stalled: bool = False,
+        joint_ahead_m: float | None = None,
+    ) -> None:
+        """Begin from the current measured speed with the joint ``joint_ahead_m`` ahead of
+        the front axle (default: the post lead, a crossing started at the post signal);
+        ``stalled``: the robot is already pressed against a step it met unannounced, so it
+        backs off first."""
+        c = self.config
         self.failures = 0
+        ahead = c.post_lead_m if joint_ahead_m is None else max(joint_ahead_m, 0.0)
+        self._no_joint_after_m = ahead + c.wheelbase_m + c.no_joint_margin_m
         self._begin_approach(speed_mps, odometry_m)
         if stalled:
             self.phase, self.m, self.jump_odometry_m = "backoff", 0.0, odometry_m
@@ -199,7 +230,7 @@ class MracCrossing:
             out.notes.append(("acceleration_jump", {"speed_mps": v, "accel_mps2": a}))
             return
         if self.phase == "approach" and (
-            odo - self.phase_odometry_m > c.no_joint_distance_m or self.k > c.cycle_steps
+            odo - self.phase_odometry_m > self._no_joint_after_m or self.k > c.cycle_steps
         ):
             out.outcome = "no_jump"
             return

@@ -6,8 +6,18 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from sim_robot.control.crossing_forecast import CrossingForecast
+from sim_robot.control.mrac import MracConfig
 
-N, DT, PANEL = 150, 0.2, 4.0
+N, DT, PANEL, LEAD = 150, 0.2, 4.0, 0.6
+
+
+def AT_POST(speed_mps: float) -> float:
+    """A crossing that starts at the post signal, the detector's lead before the joint."""
+    return LEAD
+
+
+def JUST_IN_TIME(speed_mps: float) -> float:
+    return min(MracConfig().approach_distance_m(speed_mps), LEAD)
 
 
 def _forecast(**kw) -> CrossingForecast:
@@ -15,6 +25,7 @@ def _forecast(**kw) -> CrossingForecast:
         N=N,
         dt=DT,
         panel_length_m=PANEL,
+        post_lead_m=LEAD,
         prior_duration_s=3.0,
         prior_distance_m=0.9,
         learning_rate=0.2,
@@ -30,7 +41,7 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 def test_a_crossing_starts_where_the_plan_reaches_the_splice_and_the_next_one_a_panel_on():
     f = _forecast()
-    m = f.model(next_splice_m=11.0, odometry_m=10.0, plan_u=np.full(N, 0.5))
+    m = f.model(next_joint_m=11.6, odometry_m=10.0, plan_u=np.full(N, 0.5), approach_m=AT_POST)
     runs = _runs(m.crossing)
     # 1 m at 0.5 m/s is 10 steps; a crossing is 3 s = 15 steps and carries the robot 0.9 m
     assert runs[0] == (10, 25)
@@ -41,13 +52,27 @@ def test_a_crossing_starts_where_the_plan_reaches_the_splice_and_the_next_one_a_
     assert np.all(m.known_motion_mps[~m.crossing] == 0.0)
 
 
+def test_a_just_in_time_approach_starts_the_crossing_later_and_later_the_faster_the_plan():
+    f = _forecast()
+    starts = []
+    for speed in (0.4, 0.8):
+        m = f.model(11.6, 10.0, np.full(N, speed), JUST_IN_TIME)
+        start = _runs(m.crossing)[0][0]
+        # the step whose start position is the approach distance before the joint
+        travel = start * DT * speed
+        assert 11.6 - JUST_IN_TIME(speed) <= 10.0 + travel < 11.6 - JUST_IN_TIME(speed) + speed * DT
+        starts.append(10.0 + travel)
+    assert JUST_IN_TIME(0.8) > JUST_IN_TIME(0.4)  # a faster robot needs longer to slow down
+    assert starts[0] > 11.0 and starts[1] > 11.0  # both later than at the post signal
+
+
 def test_a_robot_planned_to_stand_still_meets_no_joint():
-    m = _forecast().model(next_splice_m=10.5, odometry_m=10.0, plan_u=np.zeros(N))
+    m = _forecast().model(11.1, 10.0, np.zeros(N), AT_POST)
     assert not m.crossing.any() and np.all(m.beta == -1.0)
 
 
 def test_an_overdue_splice_is_crossed_at_once():
-    m = _forecast().model(next_splice_m=9.9, odometry_m=10.0, plan_u=np.full(N, 0.5))
+    m = _forecast().model(10.5, 10.0, np.full(N, 0.5), AT_POST)
     assert _runs(m.crossing)[0] == (0, 15)
 
 
@@ -74,7 +99,7 @@ def test_a_prior_that_is_not_positive_is_refused():
 def test_windows_never_overlap_and_are_at_most_one_crossing_long(plan, ahead, duration, distance):
     assume(distance / duration <= 1.0)  # a crossing is slower than tracking's top speed
     f = _forecast(prior_duration_s=duration, prior_distance_m=distance)
-    m = f.model(next_splice_m=100.0 + ahead, odometry_m=100.0, plan_u=np.array(plan))
+    m = f.model(100.0 + LEAD + ahead, 100.0, np.array(plan), JUST_IN_TIME)
     steps = max(1, round(duration / DT))
     runs = _runs(m.crossing)
     assert all(end - start <= steps for start, end in runs)

@@ -2,6 +2,8 @@
 
 import dataclasses
 
+import pytest
+
 from sim_robot.control.config import ControlConfig
 from sim_robot.control.joint_watch import JointWatch
 from tests.utils.control_plant import ToyPlant
@@ -14,12 +16,46 @@ def _sample(odometry_m, post=False, wheel=0.5, current=1.0):
     )
 
 
-def test_the_post_signal_starts_a_crossing():
-    assert JointWatch(ControlConfig()).cause(_sample(0.0, post=True), 0.5, 0.2) == "post_detected"
+AT_POST = ControlConfig.from_mapping({"supervisor": {"approach_start": "at_post"}})
+
+
+def test_at_post_the_signal_starts_a_crossing_with_the_joint_a_detector_lead_ahead():
+    w = JointWatch(AT_POST)
+    assert w.cause(_sample(0.0, post=True), 0.5, 0.2) == "post_detected"
+    assert w.joint_ahead_m == AT_POST.mrac.post_lead_m
+
+
+def test_just_in_time_the_crossing_starts_the_approach_distance_before_the_joint():
+    cfg = ControlConfig()
+    w, lead, v, dt = JointWatch(cfg), cfg.mrac.post_lead_m, 0.5, cfg.mpc.dt
+    need = cfg.mrac.approach_distance_m(v)
+    assert 0.0 < need < lead
+    assert w.cause(_sample(0.0, post=True, wheel=v), v, dt) is None  # tracking goes on
+    assert w.next_joint_m == lead  # the MPC's forecast sees the joint signalled
+    odo, cause = 0.0, None
+    while cause is None:
+        odo += v * dt / 4
+        cause = w.cause(_sample(odo, wheel=v), v, dt)
+        assert odo < lead, "the joint was reached without a crossing"
+    assert cause == "post_detected"
+    # started within one tick's travel before the last moment the approach allows
+    assert need <= w.joint_ahead_m <= need + v * dt + 1e-9
+    assert w.joint_ahead_m == lead - odo
+    w.crossing_started()
+    assert w.next_joint_m == lead + cfg.supervisor.panel_length_m  # the next splice
+
+
+def test_the_approach_distance_grows_with_speed_and_never_exceeds_the_post_lead():
+    w = JointWatch(ControlConfig())
+    speeds = [0.0, 0.3, 0.4, 0.6, 0.8, 1.0]
+    needs = [w.approach_distance_m(v) for v in speeds]
+    assert needs[1:] == sorted(needs[1:])
+    assert max(needs) <= ControlConfig().mrac.post_lead_m
+    assert JointWatch(AT_POST).approach_distance_m(0.4) == AT_POST.mrac.post_lead_m
 
 
 def test_a_panel_without_a_post_signal_is_a_missed_post_anchored_where_it_was_due():
-    w = JointWatch(ControlConfig())
+    w = JointWatch(AT_POST)
     w.cause(_sample(10.0, post=True), 0.5, 0.2)
     assert w.cause(_sample(14.1), 0.5, 0.2) is None
     assert w.cause(_sample(14.2), 0.5, 0.2) == "post_missed"
@@ -29,7 +65,7 @@ def test_a_panel_without_a_post_signal_is_a_missed_post_anchored_where_it_was_du
 
 def test_wheels_lagging_at_peak_current_for_half_a_second_is_a_stall():
     w = JointWatch(ControlConfig())
-    w.cause(_sample(0.0, post=True), 0.5, 0.2)
+    w.cause(_sample(0.0), 0.5, 0.2)
     stalled = [w.cause(_sample(0.1, wheel=0.2, current=28.0), 0.8, 0.1) for _ in range(5)]
     assert stalled == [None, None, None, None, "stalled"]
     # the same lag at normal current is a slow plant, not a stall
@@ -41,17 +77,20 @@ def test_with_crossing_off_nothing_starts_one():
     assert JointWatch(cfg).cause(_sample(0.0, post=True), 0.5, 0.2) is None
 
 
-def test_the_next_splice_is_one_panel_past_the_last_splice_post_once_a_post_was_seen():
-    w = JointWatch(ControlConfig())
+def test_the_next_joint_is_one_panel_past_the_last_splice_post_once_a_post_was_seen():
+    w = JointWatch(AT_POST)
     w.cause(_sample(3.0), 0.5, 0.2)
-    assert w.next_splice_m is None  # no post yet: the splices' phase is unknown
+    assert w.next_joint_m is None  # no post yet: the splices' phase is unknown
     w.cause(_sample(10.0, post=True), 0.5, 0.2)
-    assert w.next_splice_m == 14.0
-    w.cause(_sample(14.2), 0.5, 0.2)  # missed: the next is due a panel after the missed one
-    assert w.next_splice_m == 18.0
+    assert w.next_joint_m == 14.6  # the next post, and its splice a detector lead on
+    assert w.cause(_sample(14.2), 0.5, 0.2) == "post_missed"
+    assert w.joint_ahead_m == pytest.approx(
+        0.4
+    )  # the missed post was due at 14.0, its splice at 14.6
+    assert w.next_joint_m == 18.6
 
 
 def test_no_splice_is_forecast_while_crossing_is_off():
     w = JointWatch(ControlConfig.from_mapping({"supervisor": {"cross_at_posts": False}}))
     w.cause(_sample(10.0, post=True), 0.5, 0.2)
-    assert w.next_splice_m is None
+    assert w.next_joint_m is None

@@ -39,7 +39,7 @@ def _drive(mrac, plant, steps, jump_at=None):
 @given(gain=st.floats(0.5, 3.0))
 def test_adjustable_system_converges_on_the_reference_for_a_range_of_plant_gains(gain):
     mrac = MracCrossing(
-        MracConfig(no_joint_distance_m=100.0, cycle_steps=10_000, jump_threshold_mps2=1e9)
+        MracConfig(no_joint_margin_m=100.0, cycle_steps=10_000, jump_threshold_mps2=1e9)
     )
     plant = FirstOrderSpeed(gain)
     mrac.start(plant.v, plant.odo)
@@ -86,8 +86,28 @@ def test_a_stall_brakes_backs_off_retries_and_alarms_after_the_set_failures():
     assert mrac.phase == "alarm" and out.outcome == "failed"
 
 
-def test_no_jump_within_the_expected_distance_ends_the_crossing():
-    mrac = MracCrossing(MracConfig(no_joint_distance_m=0.5))
-    plant = FirstOrderSpeed(1.0)
-    mrac.start(plant.v, plant.odo)
-    assert _drive(mrac, plant, 1000)[-1].outcome == "no_jump"
+def test_no_jump_ends_the_crossing_once_the_rear_axle_is_past_the_expected_joint():
+    c = MracConfig()
+    for ahead in (0.2, None):  # a just-in-time start, and one at the post signal
+        mrac = MracCrossing(c)
+        plant = FirstOrderSpeed(1.0)
+        mrac.start(plant.v, plant.odo, joint_ahead_m=ahead)
+        outs = _drive(mrac, plant, 1000)
+        assert outs[-1].outcome == "no_jump"
+        expected = (c.post_lead_m if ahead is None else ahead) + c.wheelbase_m
+        assert expected + c.no_joint_margin_m < plant.odo < expected + c.no_joint_margin_m + 0.02
+
+
+@settings(max_examples=40, deadline=None)
+@given(speed=st.floats(0.0, 1.0))
+def test_the_approach_distance_is_enough_to_be_armed_at_the_joint_speed(speed):
+    """From any tracking speed, the approach reaches the jump detector's arming band within
+    the approach distance less its settling time at the joint speed."""
+    c = MracConfig()
+    mrac, plant = MracCrossing(c), FirstOrderSpeed(1.0, v0=speed)
+    mrac.start(plant.v, plant.odo, joint_ahead_m=c.approach_distance_m(speed))
+    armed_by = c.approach_distance_m(speed) - 0.5 * c.joint_speed_mps * c.approach_settle_s
+    while abs(plant.v - c.joint_speed_mps) > 0.1 * c.joint_speed_mps:
+        out = mrac.step(plant.v, 0.0, plant.odo, overcurrent=False)
+        plant.step(out.speed_mps)
+        assert plant.odo <= armed_by

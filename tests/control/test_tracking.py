@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 from sim_robot.control.config import ControlConfig
 from sim_robot.control.crossing_forecast import CrossingForecast
+from sim_robot.control.joint_watch import JointWatch
 from sim_robot.control.tracking import MpcTracking
 
 
@@ -50,10 +51,12 @@ def test_with_joints_ahead_the_set_point_stays_in_bounds_and_the_solve_succeeds(
     config = ControlConfig.from_mapping({"mpc": {"N": 60}})
     tracking = MpcTracking(config)
     forecast = CrossingForecast(
-        N=60, dt=0.2, panel_length_m=4.0, prior_duration_s=3.2, prior_distance_m=1.0,
-        learning_rate=0.2,
+        N=60, dt=0.2, panel_length_m=4.0, post_lead_m=0.6, prior_duration_s=2.4,
+        prior_distance_m=0.8, learning_rate=0.2,
     )  # fmt: skip
-    horizon = forecast.model(100.0 + ahead, 100.0, np.full(60, plan))
+    horizon = forecast.model(
+        100.0 + ahead, 100.0, np.full(60, plan), JointWatch(config).approach_distance_m
+    )
     step = tracking.step(0.0, x_hat, np.full(60, d), u_prev, 0.0, horizon)
     assert step.fallback is None and step.solution.success, step.solution.status
     c = config.mpc

@@ -108,7 +108,9 @@ def test_on_a_reinforced_stretch_only_the_splice_posts_are_crossed():
 def _excess_over_target(
     scenario, crossing_preview: str, duration_s: float
 ) -> tuple[float, ClosedLoop]:
-    """Largest true control distance beyond the target after it was first reached (m)."""
+    """Mean true excess of the control distance over the target, max(0, x − x_p), from the
+    first time it was reached (m): every crossing's overshoot counts, not only the largest,
+    which a single gust of the leader's speed decides."""
     config = ControlConfig.from_mapping(scenario.control)
     config = dataclasses.replace(
         config, mpc=dataclasses.replace(config.mpc, crossing_preview=crossing_preview)
@@ -118,7 +120,8 @@ def _excess_over_target(
     loop.run(duration_s, lambda tick: x.append(tick.truth.control_distance_m))
     x = np.array(x)
     target = config.mpc.target_control_distance_m
-    return float(x[np.argmax(x >= target) :].max() - target), loop
+    excess = np.maximum(x[np.argmax(x >= target) :] - target, 0.0)
+    return float(excess.mean()), loop
 
 
 def test_knowing_the_joints_ahead_the_mpc_overshoots_less_at_the_crossings():
@@ -128,7 +131,8 @@ def test_knowing_the_joints_ahead_the_mpc_overshoots_less_at_the_crossings():
     with_preview, loop = _excess_over_target(demo, "with_leader_plan", 600.0)
     without, _ = _excess_over_target(demo, "off", 600.0)
     assert loop.stack.crossing_forecast.learnt >= 20  # it learnt from the crossings made
-    assert 2.5 <= loop.stack.crossing_forecast.duration_s <= 4.0
+    # the 1 s hold, a just-in-time approach (≈ 0.7 s) and the re-acceleration (≈ 0.5 s)
+    assert 2.0 <= loop.stack.crossing_forecast.duration_s <= 3.0
     assert with_preview < 0.75 * without
     assert loop.status.mode == "tracking" and loop.status.crossing_retries == 0
 
