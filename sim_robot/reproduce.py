@@ -22,12 +22,16 @@ import numpy as np
 
 from sim_robot.closed_loop import ClosedLoop
 from sim_robot.control.config import ControlConfig
+from sim_robot.control.supervisor import Mode
 from sim_robot.scenario import SCENARIO_DIR, Scenario, load_scenario, scenario_from_mapping
 
 __all__ = [
+    "CROSSING_METRICS",
     "DEFINITIONS",
     "PAPER",
+    "TraceRecorder",
     "TrackingTrace",
+    "crossing_metrics",
     "crossing_study",
     "record_tracking",
     "reproduce",
@@ -68,6 +72,16 @@ DEFINITIONS = {
     "crossing.retries": "brake-and-retry attempts over all joints",
     "crossing.peak_jerk_mps3": "max |Δa/Δt| of the true acceleration at 20 ms during crossings",
     "crossing.end_speed_ratio_min": "min over crossings of speed at crossing end / end speed",
+    "crossing_peak_excess_mean_m": "runs with crossings: mean over crossings of the peak of "
+    "x − x_p from a crossing's start to the next one's (its own overshoot, m); the run's "
+    "overshoot is the largest of them",
+    "crossings": "runs with crossings: crossings started and handed back to tracking",
+    "crossing_duration_mean_s": "runs with crossings: mean time from a crossing's start "
+    "(obstacle-crossing mode) to its hand-back to tracking",
+    "crossing_peak_excess_std_m": "standard deviation over crossings of their own overshoot "
+    "(see crossing_peak_excess_mean_m)",
+    "crossing_peak_excess_p95_m": "95th percentile over crossings of their own overshoot "
+    "(see crossing_peak_excess_mean_m)",
 }
 
 
@@ -89,6 +103,8 @@ class TrackingTrace:
     x_p: float
     joints_crossed: int = 0
     crossing_retries: int = 0
+    crossing: np.ndarray | None = None
+    """Whether each sample was taken during a crossing (runs with crossings only)."""
 
 
 def tracking_only(config: ControlConfig) -> ControlConfig:
@@ -96,6 +112,43 @@ def tracking_only(config: ControlConfig) -> ControlConfig:
     return dataclasses.replace(
         config, supervisor=dataclasses.replace(config.supervisor, cross_at_posts=False)
     )
+
+
+class TraceRecorder:
+    """Keeps, tick by tick, the samples of one closed loop the metrics need (pass
+    :meth:`keep` as ``on_tick``), and makes the :class:`TrackingTrace` of them."""
+
+    def __init__(self, loop: ClosedLoop) -> None:
+        self.loop = loop
+        self._rows: list[tuple[float, ...]] = []
+        self._energy_j = 0.0
+
+    def keep(self, tick) -> None:
+        tr, stack = tick.truth, self.loop.stack
+        self._rows.append(
+            (
+                tick.t_s,
+                tr.control_distance_m,
+                stack.observer.x_m,
+                tick.command.speed_mps,
+                tr.robot_speed_mps,
+                tr.leader_speed_mps,
+                stack.mode is Mode.CROSSING,
+            )
+        )
+        self._energy_j = tr.energy_j
+
+    def trace(self) -> TrackingTrace:
+        a, loop = np.array(self._rows), self.loop
+        crossings = loop.config.supervisor.cross_at_posts
+        return TrackingTrace(
+            *(a[:, i] for i in range(6)),
+            self._energy_j,
+            loop.config.mpc.target_control_distance_m,
+            loop.status.joints_crossed,
+            loop.status.crossing_retries,
+            a[:, 6].astype(bool) if crossings else None,
+        )
 
 
 def record_tracking(
@@ -114,38 +167,9 @@ def record_tracking(
     if not crossings:
         config = tracking_only(config)
     loop = ClosedLoop(scenario, controller, seed, control=config, leader_preview=preview)
-    rows: list[tuple[float, ...]] = []
-    energy = [0.0]
-
-    def keep(tick) -> None:
-        tr = tick.truth
-        est = loop.stack.observer.x_m
-        rows.append(
-            (
-                tick.t_s,
-                tr.control_distance_m,
-                est,
-                tick.command.speed_mps,
-                tr.robot_speed_mps,
-                tr.leader_speed_mps,
-            )
-        )
-        energy[0] = tr.energy_j
-
-    loop.run(duration_s or scenario.duration_s, keep)
-    a = np.array(rows)
-    return TrackingTrace(
-        a[:, 0],
-        a[:, 1],
-        a[:, 2],
-        a[:, 3],
-        a[:, 4],
-        a[:, 5],
-        energy[0],
-        config.mpc.target_control_distance_m,
-        loop.status.joints_crossed,
-        loop.status.crossing_retries,
-    )
+    recorder = TraceRecorder(loop)
+    loop.run(duration_s or scenario.duration_s, recorder.keep)
+    return recorder.trace()
 
 
 def tracking_metrics(tr: TrackingTrace) -> dict[str, float]:
@@ -165,6 +189,39 @@ def tracking_metrics(tr: TrackingTrace) -> dict[str, float]:
         "electrical_energy_j": float(tr.energy_j),
         "max_abs_speed_mps": float(np.max(np.abs(tr.v))),
         "max_abs_command_mps": float(np.max(np.abs(tr.u))),
+    }
+
+
+CROSSING_METRICS = (
+    "crossings",
+    "crossing_duration_mean_s",
+    "crossing_peak_excess_mean_m",
+    "crossing_peak_excess_std_m",
+    "crossing_peak_excess_p95_m",
+)
+
+
+def crossing_metrics(tr: TrackingTrace) -> dict[str, float]:
+    """Each crossing's own overshoot: the peak of x − x_p from the crossing's start to the
+    next one's (the crossing and the tracking that hands its loss back), and how long the
+    crossings took. The run's overshoot is the largest of these peaks; their spread says
+    how much of it is one unlucky joint."""
+    edges = np.flatnonzero(np.diff(tr.crossing.astype(int)))
+    starts = edges[tr.crossing[edges + 1]] + 1
+    ends = edges[~tr.crossing[edges + 1]] + 1
+    ends = ends[ends > starts[0]] if starts.size else ends
+    n = min(starts.size, ends.size)
+    if n < 2:
+        nan = float("nan")
+        return {"crossings": float(n)} | dict.fromkeys(CROSSING_METRICS[1:], nan)
+    peaks = np.array([tr.x[starts[i] : starts[i + 1]].max() - tr.x_p for i in range(n - 1)])
+    durations = tr.t[ends[:n]] - tr.t[starts[:n]]
+    return {
+        "crossings": float(n),
+        "crossing_duration_mean_s": float(durations.mean()),
+        "crossing_peak_excess_mean_m": float(peaks.mean()),
+        "crossing_peak_excess_std_m": float(peaks.std()),
+        "crossing_peak_excess_p95_m": float(np.quantile(peaks, 0.95)),
     }
 
 
@@ -205,6 +262,7 @@ def tracking_study(
     if crossings:
         for name, tr in traces.items():
             out[name] |= {"joints_crossed": tr.joints_crossed, "retries": tr.crossing_retries}
+            out[name] |= crossing_metrics(tr)
     for name in ("mpc", "mpc_no_preview"):
         suffix = "" if name == "mpc" else "_no_preview"
         out[f"speed_fluctuation_reduction_pct{suffix}"] = _reduction(

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_robot.reproduce import DEFINITIONS, PAPER, reproduce
+from sim_robot.reproduce import CROSSING_METRICS, DEFINITIONS, PAPER, reproduce
 
 NAME = "reproduce"
 HELP = "re-run the paper's section-4 set-ups and print our figures beside the paper's"
@@ -91,6 +91,7 @@ def print_report(r: dict) -> None:
             "max_abs_speed_mps",
             "joints_crossed",
             "retries",
+            *CROSSING_METRICS,
         ):
             print(
                 f"  {key:<24}{m['mpc'][key]:>11.4f}{m['mpc_no_preview'][key]:>13.4f}"

@@ -9,12 +9,16 @@ import json
 import sys
 import time
 
-import numpy as np
-
 from sim_robot.closed_loop import ClosedLoop
 from sim_robot.control.config import ControlConfig, ControlConfigError
 from sim_robot.control.motion_stack import CONTROLLERS
-from sim_robot.reproduce import DEFINITIONS, TrackingTrace, tracking_metrics, tracking_only
+from sim_robot.reproduce import (
+    DEFINITIONS,
+    TraceRecorder,
+    crossing_metrics,
+    tracking_metrics,
+    tracking_only,
+)
 from sim_robot.scenario import ScenarioError, load_scenario
 
 NAME = "run"
@@ -38,6 +42,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="whether the MPC places the joints ahead on its horizon (default: the "
         "scenario's control.mpc.crossing_preview, normally with_leader_plan)",
     )
+    parser.add_argument(
+        "--approach",
+        choices=("just_in_time", "at_post"),
+        help="when a post signal starts the crossing (default: the scenario's "
+        "control.supervisor.approach_start, normally just_in_time)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -51,6 +61,11 @@ def main(args: argparse.Namespace) -> int:
             config = dataclasses.replace(
                 config, mpc=dataclasses.replace(config.mpc, crossing_preview=args.crossing_preview)
             )
+        if args.approach is not None:
+            config = dataclasses.replace(
+                config,
+                supervisor=dataclasses.replace(config.supervisor, approach_start=args.approach),
+            )
         loop = ClosedLoop(
             scenario, args.controller, args.seed, control=config, leader_preview=args.preview
         )
@@ -61,24 +76,12 @@ def main(args: argparse.Namespace) -> int:
     if not duration > 0:
         print(f"error: --duration: expected > 0 s, got {duration}", file=sys.stderr)
         return 2
-    rows: list[tuple[float, ...]] = []
     events: collections.Counter[str] = collections.Counter()
-    energy = [0.0]
+    recorder = TraceRecorder(loop)
     bar = _Progress(duration) if sys.stderr.isatty() and not args.json else None
 
     def keep(tick) -> None:
-        tr = tick.truth
-        rows.append(
-            (
-                tick.t_s,
-                tr.control_distance_m,
-                loop.stack.observer.x_m,
-                tick.command.speed_mps,
-                tr.robot_speed_mps,
-                tr.leader_speed_mps,
-            )
-        )
-        energy[0] = tr.energy_j
+        recorder.keep(tick)
         events.update(e.kind for e in tick.events)
         if bar is not None:
             bar.show(tick.t_s)
@@ -88,17 +91,10 @@ def main(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - wall
     if bar is not None:
         bar.done()
-    a = np.array(rows)
-    trace = TrackingTrace(
-        a[:, 0],
-        a[:, 1],
-        a[:, 2],
-        a[:, 3],
-        a[:, 4],
-        a[:, 5],
-        energy[0],
-        loop.config.mpc.target_control_distance_m,
-    )
+    trace = recorder.trace()
+    metrics = tracking_metrics(trace)
+    if trace.crossing is not None:
+        metrics |= crossing_metrics(trace)
     status = loop.status
     result = {
         "scenario": scenario.name,
@@ -107,7 +103,7 @@ def main(args: argparse.Namespace) -> int:
         "wall_seconds": wall,
         "realtime_factor": loop.t_s / wall if wall > 0 else 0.0,
         "ticks": ticks,
-        "metrics": tracking_metrics(trace),
+        "metrics": metrics,
         "final_mode": status.mode,
         "posts_detected": status.posts_detected,
         "joints_crossed": status.joints_crossed,

@@ -1,9 +1,18 @@
 """Metric definitions of the reproduction, on traces whose answer is known."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-from sim_robot.reproduce import DEFINITIONS, TrackingTrace, crossing_scenario, tracking_metrics
+from sim_robot.reproduce import (
+    CROSSING_METRICS,
+    DEFINITIONS,
+    TrackingTrace,
+    crossing_metrics,
+    crossing_scenario,
+    tracking_metrics,
+)
 
 
 def _trace(x, u):
@@ -34,6 +43,27 @@ def test_fluctuation_and_squared_sum_act_on_the_input_increments():
 def test_every_reported_metric_has_a_definition():
     m = tracking_metrics(_trace([0, 25, 25], [0, 0.1, 0.1]))
     assert set(m) <= set(DEFINITIONS)
+
+
+def test_each_crossing_owns_the_peak_up_to_the_next_crossing():
+    # a run that starts mid-crossing (not counted), then three crossings of 2, 3 and 2
+    # samples (0.4, 0.6, 0.4 s); each followed by tracking
+    crossing = np.array([1, 0, 1, 1, 0, 0, 1, 1, 1, 0, 0, 1, 1, 0], bool)
+    x = np.array([25, 25, 25, 25.2, 25.3, 25, 24.9, 25, 25.1, 24.8, 25, 25, 25.6, 25.0])
+    tr = dataclasses.replace(_trace(x, [0.0] * len(x)), crossing=crossing)
+    m = crossing_metrics(tr)
+    assert m["crossings"] == 3
+    assert m["crossing_duration_mean_s"] == pytest.approx((0.4 + 0.6 + 0.4) / 3)
+    # the last crossing has no successor, so its peak (25.6) is not yet known: 0.3 and 0.1
+    assert m["crossing_peak_excess_mean_m"] == pytest.approx(0.2)
+    assert m["crossing_peak_excess_std_m"] == pytest.approx(0.1)
+    assert set(m) == set(CROSSING_METRICS) <= set(DEFINITIONS)
+
+
+def test_a_run_with_too_few_crossings_reports_them_as_unknown():
+    crossing = np.array([0, 1, 1, 0, 0], bool)
+    m = crossing_metrics(dataclasses.replace(_trace([25] * 5, [0.0] * 5), crossing=crossing))
+    assert m["crossings"] == 1 and np.isnan(m["crossing_peak_excess_mean_m"])
 
 
 def test_crossing_setup_keeps_the_paper_steps_and_is_reseeded():
