@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import collections
+import dataclasses
 import time
 
 from sim_robot.closed_loop import ClosedLoop
+from sim_robot.control.config import ControlConfig
 from sim_robot.scenario import load_scenario
 
 NAME = "closed-loop"
@@ -23,13 +25,21 @@ gave 263–270× real time, 36.3 iterations a solve (before 215–232×, 47.4). 
 the demo leader was slowed to 0.4 m/s and set off 24 m ahead (a plan a robot crossing a
 splice every 4 m can follow), so an hour now holds fewer joints and fewer fine ticks, and
 the MPC also sees the joints ahead and the surveyed path: figures from then on are not
-comparable with the earlier ones."""
+comparable with the earlier ones. Later on 2026-12-13 the crossing started just in
+time (`supervisor.approach_start`, docs/paper-reproduction.md interpretation 20); the
+baseline is the same hour with crossings started at the post signal, as before, measured
+in the same run: `speedup_vs_at_post` is its wall time over ours."""
 
 SIM_S = 3600.0
 
 
-def run() -> dict:
-    loop = ClosedLoop(load_scenario("demo"), "mpc", keep_truth=False)
+def _hour(approach_start: str) -> dict:
+    scenario = load_scenario("demo")
+    config = ControlConfig.from_mapping(scenario.control)
+    config = dataclasses.replace(
+        config, supervisor=dataclasses.replace(config.supervisor, approach_start=approach_start)
+    )
+    loop = ClosedLoop(scenario, "mpc", control=config, keep_truth=False)
     mpc = loop.stack.tracking.mpc
     modes: collections.Counter[str] = collections.Counter()
     seen, solves, iterations = None, 0, 0
@@ -58,4 +68,17 @@ def run() -> dict:
         "mpc_solves": solves,
         "mpc_mean_iterations": iterations / max(solves, 1),
         "final_mode": status.mode,
+    }
+
+
+def run() -> dict:
+    """The hour as shipped, then the same hour with crossings started at the post signal
+    (the baseline, in the same run)."""
+    ours = _hour("just_in_time")
+    baseline = _hour("at_post")
+    return ours | {
+        "at_post_wall_seconds": baseline["wall_seconds"],
+        "at_post_ticks": baseline["ticks"],
+        "at_post_tick_share_crossing": baseline["tick_share_crossing"],
+        "speedup_vs_at_post": baseline["wall_seconds"] / ours["wall_seconds"],
     }
