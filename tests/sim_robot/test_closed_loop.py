@@ -153,3 +153,36 @@ def test_without_the_leader_plan_the_joints_ahead_are_used_only_when_asked_alway
     default, off, always = trace("with_leader_plan"), trace("off"), trace("always")
     assert default == off
     assert always != off
+
+
+@pytest.mark.parametrize("interruption", ["pause", "hold"])
+def test_a_joint_signalled_before_a_stop_is_still_crossed_after_it(interruption):
+    """Just in time, a post signal only marks its joint; the robot may stop before it gets
+    there (an operator's pause, a safety hold). After the stop the crossing still starts
+    before the joint and meets its 5 mm step: crossed at the first attempt."""
+    loop = ClosedLoop(load_scenario("paper-crossing"), "mpc")
+    lead = loop.config.mrac.post_lead_m
+    while loop.status.joints_crossed < 2:  # past the first splices, the phase known
+        loop.step()
+    posts = loop.status.posts_detected
+    while loop.status.posts_detected == posts or loop.status.mode != "tracking":
+        loop.step()
+    joint = loop.stack.joint_watch.next_joint_m
+    assert joint is not None and 0.0 < joint - loop.robot.measure().odometry_m <= lead
+    if interruption == "pause":
+        loop.request("pause")
+    else:
+        loop.hold("heartbeat_lost")
+    loop.run(5.0)
+    assert abs(loop.robot.truth().robot_speed_mps) < 0.03
+    assert loop.stack.joint_watch.next_joint_m == joint  # still the signalled joint
+    if interruption == "pause":
+        loop.request("resume")
+    else:
+        loop.release_hold("heartbeat_lost")
+    events = []
+    loop.run(20.0, lambda tick: events.extend(tick.events))
+    done = [e.fields for e in events if e.kind == "crossing_completed"]
+    assert done and done[0]["outcome"] == "crossed" and done[0]["failures"] == 0
+    assert not [e for e in events if e.kind == "crossing_retry"]
+    assert loop.status.mode in ("tracking", "obstacle_crossing")
