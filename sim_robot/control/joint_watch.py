@@ -7,11 +7,12 @@ approach distance ahead (:meth:`~sim_robot.control.mrac.MracConfig.approach_dist
 enough to settle at the joint speed); until then tracking keeps the speed. Crawling the
 whole lead at the joint speed cost about 1 s per joint, during which the leader drives on
 and the tracker has no authority. ``"at_post"`` starts at the signal, as Fig. 8 draws it.
-``post_missed``: a panel length of travel
-past where the next signal was due without one (a missed echo, or a missing post, still has
-its splice). ``stalled``: the wheels lag the set-point by more than the speed loop ever does,
-at near-peak current (the climbing hub spins, the body stands) — the robot is against a step
-it was not told about, and the crossing starts with a back-off.
+
+``post_missed``: a panel length of travel past where the next signal was due without one
+(a missed echo, or a missing post, still has its splice). ``stalled``: the wheels lag the
+set-point by more than the speed loop ever does, at near-peak current (the climbing hub
+spins, the body stands) — the robot is against a step it was not told about, and the
+crossing starts with a back-off.
 
 Reinforced stretches put a post every 2 m, but the splices stay one panel apart. Posts alone
 cannot tell which is which, but a crossing that met its step can: the post that started it
