@@ -53,6 +53,7 @@ from inspection_db.sessions import (
     ensure_route,
     get_session,
     list_sessions,
+    set_session_start,
 )
 from inspection_db.settings import ArchiveSettings
 
@@ -103,6 +104,7 @@ __all__ = [
     "profile_names",
     "record_command",
     "record_command_answer",
+    "set_session_start",
     "telemetry_buckets",
     "upgrade",
 ]

@@ -30,6 +30,7 @@ __all__ = [
     "ensure_route",
     "get_session",
     "list_sessions",
+    "set_session_start",
 ]
 
 SESSION_STATUSES = ("running", "completed", "aborted")
@@ -212,13 +213,29 @@ def create_session(
     return get_session(engine, sid)
 
 
+def set_session_start(engine: Engine, session_id: str, started_at: datetime) -> SessionSummary:
+    """Put a running session's start on the robot's clock (the time it accepted the start).
+
+    The console opens the session before it asks the robot, so that no record can arrive
+    for a session the archive does not know; its records carry the robot's clock, and so
+    must the session's span, or records would fall outside their session.
+    """
+    _update_running(engine, session_id, started_at=_aware(started_at, "started_at"))
+    return get_session(engine, session_id)
+
+
 def end_session(
     engine: Engine, session_id: str, *, status: str = "completed", ended_at: datetime | None = None
 ) -> SessionSummary:
     """Close a running session as ``completed`` or ``aborted``."""
     if status not in SESSION_STATUSES[1:]:
         raise InvalidInput(f"status must be one of {SESSION_STATUSES[1:]}, got {status!r}")
-    ended = _aware(ended_at, "ended_at")
+    _update_running(engine, session_id, status=status, ended_at=_aware(ended_at, "ended_at"))
+    return get_session(engine, session_id)
+
+
+def _update_running(engine: Engine, session_id: str, **values: Any) -> None:
+    """Change a session that is still running; NotFound or Conflict otherwise."""
     with engine.begin() as conn:
         current = conn.scalar(
             select(InspectionSession.status).where(InspectionSession.id == session_id)
@@ -230,9 +247,8 @@ def end_session(
         conn.execute(
             InspectionSession.__table__.update()
             .where(InspectionSession.id == session_id)
-            .values(status=status, ended_at=ended)
+            .values(**values)
         )
-    return get_session(engine, session_id)
 
 
 def get_session(engine: Engine, session_id: str) -> SessionSummary:

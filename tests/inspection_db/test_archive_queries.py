@@ -20,6 +20,7 @@ from inspection_db import (
     list_events,
     list_sessions,
     per_post_table,
+    set_session_start,
     telemetry_buckets,
 )
 
@@ -148,6 +149,19 @@ def test_ending_a_session_twice_is_a_conflict(engine, session):
     end_session(engine, "s-1", status="aborted")
     with pytest.raises(Conflict, match="already aborted"):
         end_session(engine, "s-1")
+
+
+def test_a_running_sessions_start_moves_to_the_robots_clock_and_an_ended_one_stays(engine, session):
+    robot_time = T0 + timedelta(seconds=6.5)
+    assert set_session_start(engine, "s-1", robot_time).started_at == robot_time
+    with pytest.raises(InvalidInput, match="started_at"):
+        set_session_start(engine, "s-1", robot_time.replace(tzinfo=None))
+    end_session(engine, "s-1")
+    with pytest.raises(Conflict, match="already completed"):
+        set_session_start(engine, "s-1", T0)
+    assert get_session(engine, "s-1").started_at == robot_time
+    with pytest.raises(NotFound, match="no session 'nope'"):
+        set_session_start(engine, "nope", T0)
 
 
 def test_an_unknown_session_is_not_found(engine):

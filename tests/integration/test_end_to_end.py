@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from datetime import UTC, datetime
+
 import httpx
 import pytest
 from sqlalchemy import create_engine, text
@@ -61,6 +63,44 @@ def test_unknown_robot_is_404(backend):
     )
     assert reply.status_code == 404
     assert reply.json()["detail"] == "no robot 'nope' is configured"
+
+
+def test_a_sessions_start_and_end_are_on_the_robots_clock_like_its_records(backend):
+    """The robot stamps its records with its own clock (here a simulation at ×5); the
+    session's start and end come from the same clock (its ack, its session_ended event),
+    so every record of the session falls inside the session."""
+    wait_for(lambda: robot_status(backend)["connected"], what="robot link")
+    reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
+    assert reply.status_code == 200, reply.text
+    ack, session_id = reply.json()["ack"], reply.json()["session_id"]
+    wait_for(lambda: stored_measurements(backend, session_id) >= 5, what="records in the archive")
+    assert command(backend, {"type": "stop"}).json()["ack"]["status"] == "accepted"
+
+    def ended():
+        reply = httpx.get(f"{backend.url}/api/sessions/{session_id}", timeout=5).json()
+        return reply if reply["status"] == "completed" else None
+
+    session = wait_for(ended, what="the robot's session_ended in the archive")
+    started, finished = (datetime.fromisoformat(session[k]) for k in ("started_at", "ended_at"))
+    assert started == datetime.fromisoformat(ack["t"].replace("Z", "+00:00"))
+    engine = create_engine(backend.database_url)
+    try:
+        with engine.connect() as conn:
+            first, last = conn.execute(
+                text("select min(t), max(t) from measurements where session_id = :s"),
+                {"s": session_id},
+            ).one()
+    finally:
+        engine.dispose()
+    first, last = (_utc(v) for v in (first, last))
+    assert started <= first <= last <= finished
+
+
+def _utc(value) -> datetime:
+    """A timestamp column as read back: SQLite gives naive UTC (or text), PostgreSQL aware."""
+    if isinstance(value, str):
+        value = datetime.fromisoformat(value)
+    return value if value.tzinfo else value.replace(tzinfo=UTC)
 
 
 def test_session_started_through_backend_reaches_the_archive_and_estop_reaches_robot(backend):
