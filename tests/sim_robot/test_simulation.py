@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from sim_robot.control.interfaces import Measurements, MotionCommand
@@ -68,11 +69,19 @@ def test_time_advances_by_the_step_without_drift():
 
 
 def test_scripted_scenario_leader_follows_its_csv():
-    robot = SimulatedRobot(load_scenario("scripted"))
+    scenario = load_scenario("scripted")
+    robot = SimulatedRobot(scenario)
     _run(robot, 0.0, 40.0)
     truth = robot.truth()
-    assert truth.leader_planned_speed_mps == 1.0
-    assert 25.0 < truth.control_distance_m < 40.0
+    script = np.array(scenario.world.leader.script)
+    t = np.linspace(0.0, 40.0, 4001)
+    planned = np.interp(t, script[:, 0], script[:, 1])
+    assert truth.leader_planned_speed_mps == pytest.approx(planned[-1])
+    travel = float(np.sum(0.5 * (planned[1:] + planned[:-1]) * np.diff(t)))
+    # the robot stood still: x is the start offset plus the leader's scripted travel, give
+    # or take its speed noise (σ 0.03 m/s, 3 s correlation: ≈ 0.5 m over 40 s)
+    expected = scenario.world.leader.start_offset_m + travel
+    assert truth.control_distance_m == pytest.approx(expected, abs=1.5)
 
 
 def test_leader_stop_fault_halts_the_leader():
