@@ -16,7 +16,6 @@ import io
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict
-from datetime import datetime
 from functools import partial
 from typing import Any, TypeVar
 
@@ -117,21 +116,22 @@ class Archive:
         result = db.ingest(self.engine, items)
         committed = {boot: seq for (rid, boot), seq in result.committed_seq.items()}
         for envelope in batch:
-            if (
-                isinstance(envelope, EventEnvelope)
-                and envelope.payload.event is EventKind.SESSION_ENDED
-                and envelope.payload.session_id
-            ):
-                self._end_session(envelope.payload.session_id, envelope.payload.data, envelope.t)
+            if isinstance(envelope, EventEnvelope) and envelope.payload.session_id:
+                self._session_event(envelope)
         verdicts = {(boot, seq): v for (_rid, boot, seq), v in result.verdicts.items()}
         return IngestOutcome(committed=committed, verdicts=verdicts)
 
-    def _end_session(self, session_id: str, data: dict[str, Any], t: datetime) -> None:
-        """The robot ended the session: closed at the event's time, on the robot's clock."""
-        status = "aborted" if data.get("aborted") else "completed"
-        # A session the console never opened, or a replayed end: nothing to change.
+    def _session_event(self, envelope: EventEnvelope) -> None:
+        """The robot's session_started and session_ended give the session its span, on the
+        robot's clock like its records (the console opened the row on its own clock)."""
+        event, session_id = envelope.payload, envelope.payload.session_id
+        # A session the console never opened, or a replay: nothing to change.
         with contextlib.suppress(db.NotFound, db.Conflict):
-            db.end_session(self.engine, session_id, status=status, ended_at=t)
+            if event.event is EventKind.SESSION_STARTED:
+                db.set_session_start(self.engine, session_id, envelope.t)
+            elif event.event is EventKind.SESSION_ENDED:
+                status = "aborted" if event.data.get("aborted") else "completed"
+                db.end_session(self.engine, session_id, status=status, ended_at=envelope.t)
 
     async def record_telemetry(self, robot_id: str, samples: list[TelemetryEnvelope]) -> None:
         items = [_telemetry_item(robot_id, s) for s in samples]
@@ -191,16 +191,6 @@ class Archive:
             )
 
         await self._write(create)
-
-    async def session_accepted(self, session_id: str, t: datetime) -> None:
-        """The robot accepted the start at ``t`` (its clock, which its records carry too):
-        the session starts then, not when the console opened its row."""
-
-        def restamp() -> None:
-            with contextlib.suppress(db.NotFound, db.Conflict):  # already ended, or unknown
-                db.set_session_start(self.engine, session_id, t)
-
-        await self._write(restamp)
 
     async def close_session(self, session_id: str, status: str) -> None:
         def end() -> None:

@@ -214,7 +214,7 @@ def create_session(
 
 
 def set_session_start(engine: Engine, session_id: str, started_at: datetime) -> SessionSummary:
-    """Put a running session's start on the robot's clock (the time it accepted the start).
+    """Put a running session's start on the robot's clock (its ``session_started`` event).
 
     The console opens the session before it asks the robot, so that no record can arrive
     for a session the archive does not know; its records carry the robot's clock, and so

@@ -88,7 +88,6 @@ async def send_command(
     result: dict[str, Any] = {"ack": ack.model_dump(mode="json")}
     if isinstance(command, StartSession):
         if ack.status == "accepted":
-            await archive.session_accepted(command.session_id, ack.t)
             result["session_id"] = command.session_id
         else:
             await archive.close_session(command.session_id, "aborted")

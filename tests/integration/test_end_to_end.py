@@ -67,12 +67,12 @@ def test_unknown_robot_is_404(backend):
 
 def test_a_sessions_start_and_end_are_on_the_robots_clock_like_its_records(backend):
     """The robot stamps its records with its own clock (here a simulation at ×5); the
-    session's start and end come from the same clock (its ack, its session_ended event),
-    so every record of the session falls inside the session."""
+    session's start and end come from the same clock (its session_started and
+    session_ended events), so every record of the session falls inside the session."""
     wait_for(lambda: robot_status(backend)["connected"], what="robot link")
     reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
     assert reply.status_code == 200, reply.text
-    ack, session_id = reply.json()["ack"], reply.json()["session_id"]
+    session_id = reply.json()["session_id"]
     wait_for(lambda: stored_measurements(backend, session_id) >= 5, what="records in the archive")
     assert command(backend, {"type": "stop"}).json()["ack"]["status"] == "accepted"
 
@@ -82,7 +82,9 @@ def test_a_sessions_start_and_end_are_on_the_robots_clock_like_its_records(backe
 
     session = wait_for(ended, what="the robot's session_ended in the archive")
     started, finished = (datetime.fromisoformat(session[k]) for k in ("started_at", "ended_at"))
-    assert started == datetime.fromisoformat(ack["t"].replace("Z", "+00:00"))
+    events = httpx.get(f"{backend.url}/api/sessions/{session_id}/events", timeout=5).json()
+    by_kind = {e["event"]: datetime.fromisoformat(e["t"]) for e in events["data"]}
+    assert started == by_kind["session_started"] and finished == by_kind["session_ended"]
     engine = create_engine(backend.database_url)
     try:
         with engine.connect() as conn:
