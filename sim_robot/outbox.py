@@ -31,7 +31,7 @@ from datetime import datetime
 from pathlib import Path
 
 from robot_api import Ack, Envelope, EventEnvelope, RecordEnvelope
-from robot_api.events import Event
+from robot_api.events import Event, EventKind
 from robot_api.records import InspectionRecord
 
 __all__ = ["ACK_MEMORY", "Outbox", "OutboxError", "StoredEnvelope"]
@@ -51,6 +51,10 @@ CREATE TABLE IF NOT EXISTS envelopes (
     kind TEXT NOT NULL,
     body TEXT NOT NULL,
     PRIMARY KEY (boot_ord, seq)
+);
+CREATE TABLE IF NOT EXISTS open_sessions (
+    session_id TEXT PRIMARY KEY,
+    boot_ord INTEGER NOT NULL REFERENCES boots(ord)
 );
 CREATE TABLE IF NOT EXISTS command_acks (
     ord INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -169,12 +173,39 @@ class Outbox:
                 self._db.executemany(
                     "INSERT INTO envelopes (boot_ord, seq, kind, body) VALUES (?, ?, ?, ?)", rows
                 )
+                self._journal_sessions(envelopes)
                 self._db.execute("COMMIT")
             except sqlite3.Error as exc:
                 self._db.execute("ROLLBACK")
                 raise OutboxError(f"outbox write failed: {exc}") from exc
             self._last_seq = seq
             return stored
+
+    def _journal_sessions(self, envelopes: list[Envelope]) -> None:
+        """Keep which sessions are open, in the transaction that makes their start or end
+        durable, so a later boot knows a session this one never ended."""
+        for e in envelopes:
+            if not isinstance(e, EventEnvelope) or e.payload.session_id is None:
+                continue
+            if e.payload.event is EventKind.SESSION_STARTED:
+                self._db.execute(
+                    "INSERT OR REPLACE INTO open_sessions (session_id, boot_ord) VALUES (?, ?)",
+                    (e.payload.session_id, self._boot_ord),
+                )
+            elif e.payload.event is EventKind.SESSION_ENDED:
+                self._db.execute(
+                    "DELETE FROM open_sessions WHERE session_id = ?", (e.payload.session_id,)
+                )
+
+    def interrupted_sessions(self) -> list[str]:
+        """Sessions an earlier boot started and never ended (the process died in them)."""
+        self._require_boot()
+        with self._lock:
+            rows = self._db.execute(
+                "SELECT session_id FROM open_sessions WHERE boot_ord < ? ORDER BY boot_ord",
+                (self._boot_ord,),
+            ).fetchall()
+        return [sid for (sid,) in rows]
 
     def pending(self) -> list[StoredEnvelope]:
         """Every unacked envelope: older boots first, each boot in seq order."""

@@ -384,6 +384,19 @@ class RobotRuntime:
         )
         self._pending.append((self.clock.utc_now(), event))
 
+    def end_interrupted(self, session_ids: list[str]) -> None:
+        """End, as aborted, the sessions an earlier boot of this robot died in: the console
+        would otherwise keep them running for ever."""
+        for sid in session_ids:
+            event = Event(
+                session_id=sid,
+                event=EventKind.SESSION_ENDED,
+                severity="warning",
+                message=f"session {sid} ended: the robot restarted during it",
+                data={"aborted": True, "cause": "restart"},
+            )
+            self._pending.append((self.clock.utc_now(), event))
+
     def _note_mode(self) -> None:
         mode = self.mode
         if mode != self._mode:

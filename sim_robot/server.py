@@ -107,6 +107,7 @@ class RobotNode:
             limits=limits,
             telemetry_hz=settings.telemetry_hz,
         )
+        runtime.end_interrupted(outbox.interrupted_sessions())
         loop = RuntimeLoop(runtime, on_error=_stop_the_process)
         return cls(settings, clock, outbox, hub, runtime, loop)
 

@@ -108,3 +108,19 @@ def test_console_follows_a_robot_restart_and_keeps_the_old_boots_records(tmp_pat
             seqs = archived_seqs(backend.database_url, "R1", old_boot)
             assert seqs == list(range(1, len(seqs) + 1))
             assert robot_status(backend)["boot_id"] == new_boot["boot_id"]
+            # the new boot ends the session the kill cut short; the archive closes it
+            session_id = reply.json()["session_id"]
+            status = wait_for(
+                lambda: (
+                    _session_status(backend, session_id) != "running"
+                    and _session_status(backend, session_id)
+                ),
+                what="the interrupted session to be closed",
+            )
+            assert status == "aborted"
+
+
+def _session_status(backend: BackendProcess, session_id: str) -> str:
+    reply = httpx.get(f"{backend.url}/api/sessions/{session_id}", timeout=5)
+    reply.raise_for_status()
+    return reply.json()["status"]

@@ -60,6 +60,26 @@ def test_pending_survives_a_restart_older_boot_first(tmp_path):
     second.close()
 
 
+def _session(kind: EventKind, session_id: str) -> Event:
+    return Event(session_id=session_id, event=kind, message=f"{kind.value} {session_id}")
+
+
+def test_a_session_an_earlier_boot_never_ended_is_known_to_the_next_boot(tmp_path):
+    path = tmp_path / "o.sqlite"
+    first = open_boot(path, "boot-a")
+    first.append([(T0, _session(EventKind.SESSION_STARTED, "done"))])
+    first.append([(T0, _session(EventKind.SESSION_ENDED, "done"))])
+    first.append([(T0, _session(EventKind.SESSION_STARTED, "cut"))])
+    first.ack("boot-a", 3)  # acked events are forgotten; the journal is not
+    assert first.interrupted_sessions() == []  # this boot's own session is not interrupted
+    first.close()
+    second = open_boot(path, "boot-b")
+    assert second.interrupted_sessions() == ["cut"]
+    second.append([(T0, _session(EventKind.SESSION_ENDED, "cut"))])
+    assert second.interrupted_sessions() == []
+    second.close()
+
+
 def test_ack_forgets_only_that_boot_up_to_that_seq(tmp_path):
     path = tmp_path / "o.sqlite"
     first = open_boot(path, "boot-a")

@@ -1,4 +1,5 @@
-"""kill -9 the robot mid-session, restart it on the same outbox: nothing lost or doubled."""
+"""kill -9 the robot mid-session, restart it on the same outbox: nothing lost or doubled,
+and the session the kill cut short is ended by the next boot."""
 
 from tests.utils.robot_client import RobotClient
 from tests.utils.robot_process import RobotProcess
@@ -39,6 +40,14 @@ def test_kill9_restart_replays_every_unacked_envelope_once(tmp_path):
             seen = {e.seq: e for e in first + second}
             assert all(seen[e.seq] == e for e in old if e.seq in seen), "replayed unchanged"
             assert new[0].seq == 1
+            # the session the kill cut short is ended by the new boot, as aborted
+            ended = new[0].payload
+            assert (ended.event, ended.session_id, ended.severity) == (
+                "session_ended",
+                "s-k",
+                "warning",
+            )
+            assert ended.data == {"aborted": True, "cause": "restart"}
             stream.ack(old_boot, old[-1].seq)
             stream.ack(robot.boot_id, new[-1].seq)
         with client.stream() as stream:
