@@ -117,16 +117,21 @@ class Archive:
         committed = {boot: seq for (rid, boot), seq in result.committed_seq.items()}
         for envelope in batch:
             if isinstance(envelope, EventEnvelope) and envelope.payload.session_id:
-                self._session_event(envelope)
+                self._session_event(robot_id, envelope)
         verdicts = {(boot, seq): v for (_rid, boot, seq), v in result.verdicts.items()}
         return IngestOutcome(committed=committed, verdicts=verdicts)
 
-    def _session_event(self, envelope: EventEnvelope) -> None:
+    def _session_event(self, robot_id: str, envelope: EventEnvelope) -> None:
         """The robot's session_started and session_ended give the session its span, on the
-        robot's clock like its records (the console opened the row on its own clock)."""
+        robot's clock like its records (the console opened the row on its own clock). Only
+        the session's own robot can change it."""
         event, session_id = envelope.payload, envelope.payload.session_id
+        if event.event not in (EventKind.SESSION_STARTED, EventKind.SESSION_ENDED):
+            return
         # A session the console never opened, or a replay: nothing to change.
         with contextlib.suppress(db.NotFound, db.Conflict):
+            if db.get_session(self.engine, session_id).robot_id != robot_id:
+                return
             if event.event is EventKind.SESSION_STARTED:
                 db.set_session_start(self.engine, session_id, envelope.t)
             elif event.event is EventKind.SESSION_ENDED:
