@@ -211,7 +211,7 @@ def crossing_metrics(tr: TrackingTrace) -> dict[str, float]:
     ends = edges[~tr.crossing[edges + 1]] + 1
     ends = ends[ends > starts[0]] if starts.size else ends
     n = min(starts.size, ends.size)
-    if n < 2:
+    if n < 3:  # fewer than two peaks have no spread
         nan = float("nan")
         return {"crossings": float(n)} | dict.fromkeys(CROSSING_METRICS[1:], nan)
     peaks = np.array([tr.x[starts[i] : starts[i + 1]].max() - tr.x_p for i in range(n - 1)])

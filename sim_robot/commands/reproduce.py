@@ -82,7 +82,7 @@ def print_report(r: dict) -> None:
         print(f"    {key}: {DEFINITIONS[key]}")
     for name, m in r["scenarios"].items():
         print(f"Tracking with the joints crossed ({name} scenario, the whole run)")
-        print(f"  {'metric':<24}{'MPC':>11}{'MPC no prev':>13}{'PID':>11}")
+        print(f"  {'metric':<28}{'MPC':>11}{'MPC no prev':>13}{'PID':>11}")
         for key in (
             "overshoot_pct",
             "steady_state_error_m",
@@ -94,7 +94,7 @@ def print_report(r: dict) -> None:
             *CROSSING_METRICS,
         ):
             print(
-                f"  {key:<24}{m['mpc'][key]:>11.4f}{m['mpc_no_preview'][key]:>13.4f}"
+                f"  {key:<28}{m['mpc'][key]:>11.4f}{m['mpc_no_preview'][key]:>13.4f}"
                 f"{m['pid'][key]:>11.4f}"
             )
         for key in ("speed_fluctuation_reduction_pct", "energy_reduction_pct"):

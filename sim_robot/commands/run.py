@@ -119,7 +119,7 @@ def main(args: argparse.Namespace) -> int:
         f"({result['realtime_factor']:.0f}× real time), final mode {status.mode}"
     )
     for key, value in result["metrics"].items():
-        print(f"  {key:>26} = {value:10.4f}   {DEFINITIONS[key]}")
+        print(f"  {key:>28} = {value:10.4f}   {DEFINITIONS[key]}")
     print(
         f"  posts {status.posts_detected}, joints crossed {status.joints_crossed}, "
         f"retries {status.crossing_retries}, MPC fallbacks {status.mpc_fallbacks}"
