@@ -61,9 +61,11 @@ def test_each_crossing_owns_the_peak_up_to_the_next_crossing():
 
 
 def test_a_run_with_too_few_crossings_reports_them_as_unknown():
-    crossing = np.array([0, 1, 1, 0, 0], bool)
-    m = crossing_metrics(dataclasses.replace(_trace([25] * 5, [0.0] * 5), crossing=crossing))
-    assert m["crossings"] == 1 and np.isnan(m["crossing_peak_excess_mean_m"])
+    for pattern in ([0, 1, 1, 0, 0], [0, 1, 0, 1, 0]):  # no peak, and a single one
+        crossing = np.array(pattern, bool)
+        m = crossing_metrics(dataclasses.replace(_trace([25] * 5, [0.0] * 5), crossing=crossing))
+        assert m["crossings"] == sum(np.diff([0, *pattern]) == 1)
+        assert np.isnan(m["crossing_peak_excess_std_m"])
 
 
 def test_crossing_setup_keeps_the_paper_steps_and_is_reseeded():
