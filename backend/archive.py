@@ -128,15 +128,15 @@ class Archive:
         event, session_id = envelope.payload, envelope.payload.session_id
         if event.event not in (EventKind.SESSION_STARTED, EventKind.SESSION_ENDED):
             return
-        # A session the console never opened, or a replay: nothing to change.
+        # A session the console never opened, another robot's, or a replay: nothing changes.
         with contextlib.suppress(db.NotFound, db.Conflict):
-            if db.get_session(self.engine, session_id).robot_id != robot_id:
-                return
             if event.event is EventKind.SESSION_STARTED:
-                db.set_session_start(self.engine, session_id, envelope.t)
-            elif event.event is EventKind.SESSION_ENDED:
+                db.set_session_start(self.engine, session_id, envelope.t, robot_id=robot_id)
+            else:
                 status = "aborted" if event.data.get("aborted") else "completed"
-                db.end_session(self.engine, session_id, status=status, ended_at=envelope.t)
+                db.end_session(
+                    self.engine, session_id, status=status, ended_at=envelope.t, robot_id=robot_id
+                )
 
     async def record_telemetry(self, robot_id: str, samples: list[TelemetryEnvelope]) -> None:
         items = [_telemetry_item(robot_id, s) for s in samples]

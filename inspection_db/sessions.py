@@ -213,35 +213,52 @@ def create_session(
     return get_session(engine, sid)
 
 
-def set_session_start(engine: Engine, session_id: str, started_at: datetime) -> SessionSummary:
+def set_session_start(
+    engine: Engine, session_id: str, started_at: datetime, *, robot_id: str | None = None
+) -> SessionSummary:
     """Put a running session's start on the robot's clock (its ``session_started`` event).
 
     The console opens the session before it asks the robot, so that no record can arrive
     for a session the archive does not know; its records carry the robot's clock, and so
-    must the session's span, or records would fall outside their session.
+    must the session's span, or records would fall outside their session. With
+    ``robot_id``, only that robot's session may be changed (else :class:`Conflict`).
     """
-    _update_running(engine, session_id, started_at=_aware(started_at, "started_at"))
+    start = _aware(started_at, "started_at")
+    _update_running(engine, session_id, robot_id, started_at=start)
     return get_session(engine, session_id)
 
 
 def end_session(
-    engine: Engine, session_id: str, *, status: str = "completed", ended_at: datetime | None = None
+    engine: Engine,
+    session_id: str,
+    *,
+    status: str = "completed",
+    ended_at: datetime | None = None,
+    robot_id: str | None = None,
 ) -> SessionSummary:
-    """Close a running session as ``completed`` or ``aborted``."""
+    """Close a running session as ``completed`` or ``aborted``; with ``robot_id``, only
+    that robot's session (else :class:`Conflict`)."""
     if status not in SESSION_STATUSES[1:]:
         raise InvalidInput(f"status must be one of {SESSION_STATUSES[1:]}, got {status!r}")
-    _update_running(engine, session_id, status=status, ended_at=_aware(ended_at, "ended_at"))
+    end = _aware(ended_at, "ended_at")
+    _update_running(engine, session_id, robot_id, status=status, ended_at=end)
     return get_session(engine, session_id)
 
 
-def _update_running(engine: Engine, session_id: str, **values: Any) -> None:
-    """Change a session that is still running; NotFound or Conflict otherwise."""
+def _update_running(engine: Engine, session_id: str, robot_id: str | None, **values: Any) -> None:
+    """Change a session that is still running (and, given ``robot_id``, is that robot's);
+    NotFound or Conflict otherwise."""
     with engine.begin() as conn:
-        current = conn.scalar(
-            select(InspectionSession.status).where(InspectionSession.id == session_id)
-        )
-        if current is None:
+        row = conn.execute(
+            select(InspectionSession.status, InspectionSession.robot_id).where(
+                InspectionSession.id == session_id
+            )
+        ).first()
+        if row is None:
             raise NotFound(f"no session {session_id!r}")
+        current, owner = row
+        if robot_id is not None and owner != robot_id:
+            raise Conflict(f"session {session_id!r} belongs to robot {owner!r}, not {robot_id!r}")
         if current != "running":
             raise Conflict(f"session {session_id!r} is already {current}")
         conn.execute(

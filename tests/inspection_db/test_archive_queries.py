@@ -153,7 +153,12 @@ def test_ending_a_session_twice_is_a_conflict(engine, session):
 
 def test_a_running_sessions_start_moves_to_the_robots_clock_and_an_ended_one_stays(engine, session):
     robot_time = T0 + timedelta(seconds=6.5)
-    assert set_session_start(engine, "s-1", robot_time).started_at == robot_time
+    with pytest.raises(Conflict, match="belongs to robot"):
+        set_session_start(engine, "s-1", robot_time, robot_id="not-" + ROBOT)
+    with pytest.raises(Conflict, match="belongs to robot"):
+        end_session(engine, "s-1", robot_id="not-" + ROBOT)
+    assert get_session(engine, "s-1").started_at == T0  # another robot changed nothing
+    assert set_session_start(engine, "s-1", robot_time, robot_id=ROBOT).started_at == robot_time
     with pytest.raises(InvalidInput, match="started_at"):
         set_session_start(engine, "s-1", robot_time.replace(tzinfo=None))
     end_session(engine, "s-1")
