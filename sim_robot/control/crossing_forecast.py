@@ -30,14 +30,14 @@ __all__ = ["CrossingForecast", "HorizonModel"]
 
 
 class HorizonModel:
-    """β and the known robot motion per horizon step (m/s), and which steps are crossings."""
+    """β and the known robot motion per horizon step (m/s); the crossings are the steps
+    with β = 0."""
 
-    __slots__ = ("beta", "crossing", "known_motion_mps")
+    __slots__ = ("beta", "known_motion_mps")
 
     def __init__(self, n: int) -> None:
         self.beta = -np.ones(n)
         self.known_motion_mps = np.zeros(n)
-        self.crossing = np.zeros(n, dtype=bool)
 
 
 class CrossingForecast:
@@ -96,7 +96,6 @@ class CrossingForecast:
         m, dt = self._model, self.dt
         m.beta.fill(-1.0)
         m.known_motion_mps.fill(0.0)
-        m.crossing.fill(False)
         v_c, steps = self.speed_mps, max(1, round(self.duration_s / dt))
         p, joint, k = odometry_m, next_joint_m, 0
         while k < self.N:
@@ -107,7 +106,6 @@ class CrossingForecast:
                 end = min(self.N, k + steps)
                 m.beta[k:end] = 0.0
                 m.known_motion_mps[k:end] = v_c
-                m.crossing[k:end] = True
                 p += v_c * dt * (end - k)
                 joint += self.panel_length_m
                 k = end

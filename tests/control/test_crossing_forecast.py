@@ -42,14 +42,15 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 def test_a_crossing_starts_where_the_plan_reaches_the_splice_and_the_next_one_a_panel_on():
     f = _forecast()
     m = f.model(next_joint_m=11.6, odometry_m=10.0, plan_u=np.full(N, 0.5), approach_m=AT_POST)
-    runs = _runs(m.crossing)
+    runs = _runs(m.beta == 0.0)
     # 1 m at 0.5 m/s is 10 steps; a crossing is 3 s = 15 steps and carries the robot 0.9 m
     assert runs[0] == (10, 25)
     # then 4 − 0.9 = 3.1 m at 0.5 m/s: the step reaching it is the 31st (p passes 15.0)
     assert runs[1] == (25 + 31, 25 + 31 + 15)
-    assert np.all(m.beta[m.crossing] == 0.0) and np.all(m.beta[~m.crossing] == -1.0)
-    assert np.allclose(m.known_motion_mps[m.crossing], 0.3)
-    assert np.all(m.known_motion_mps[~m.crossing] == 0.0)
+    crossing = m.beta == 0.0
+    assert set(np.unique(m.beta)) == {0.0, -1.0}  # no authority in a crossing, full outside
+    assert np.allclose(m.known_motion_mps[crossing], 0.3)
+    assert np.all(m.known_motion_mps[~crossing] == 0.0)
 
 
 def test_a_just_in_time_approach_starts_the_crossing_later_and_later_the_faster_the_plan():
@@ -57,7 +58,7 @@ def test_a_just_in_time_approach_starts_the_crossing_later_and_later_the_faster_
     starts = []
     for speed in (0.4, 0.8):
         m = f.model(11.6, 10.0, np.full(N, speed), JUST_IN_TIME)
-        start = _runs(m.crossing)[0][0]
+        start = _runs(m.beta == 0.0)[0][0]
         # the step whose start position is the approach distance before the joint
         travel = start * DT * speed
         assert 11.6 - JUST_IN_TIME(speed) <= 10.0 + travel < 11.6 - JUST_IN_TIME(speed) + speed * DT
@@ -68,12 +69,12 @@ def test_a_just_in_time_approach_starts_the_crossing_later_and_later_the_faster_
 
 def test_a_robot_planned_to_stand_still_meets_no_joint():
     m = _forecast().model(11.1, 10.0, np.zeros(N), AT_POST)
-    assert not m.crossing.any() and np.all(m.beta == -1.0)
+    assert np.all(m.beta == -1.0) and np.all(m.known_motion_mps == 0.0)
 
 
 def test_an_overdue_splice_is_crossed_at_once():
     m = _forecast().model(10.5, 10.0, np.full(N, 0.5), AT_POST)
-    assert _runs(m.crossing)[0] == (0, 15)
+    assert _runs(m.beta == 0.0)[0] == (0, 15)
 
 
 def test_completed_crossings_are_learnt_and_a_crossing_without_travel_is_not():
@@ -101,7 +102,7 @@ def test_windows_never_overlap_and_are_at_most_one_crossing_long(plan, ahead, du
     f = _forecast(prior_duration_s=duration, prior_distance_m=distance)
     m = f.model(100.0 + LEAD + ahead, 100.0, np.array(plan), JUST_IN_TIME)
     steps = max(1, round(duration / DT))
-    runs = _runs(m.crossing)
+    runs = _runs(m.beta == 0.0)
     assert all(end - start <= steps for start, end in runs)
     assert set(np.unique(m.beta)) <= {0.0, -1.0}
     assert np.all(np.isfinite(m.known_motion_mps))
