@@ -249,7 +249,7 @@ class MotionStack:
             self._kappa, self._kappa_odo = m.curvature_1pm, m.odometry_m
         if self.config.mpc.alpha_from_curvature and obs.initialised:
             self._alpha = obs.d_mps * (-side * D * self._dkappa) / self._rho
-        obs.predict(dt, m.wheel_speed_mps, self._alpha)
+        obs.predict(dt, m.wheel_speed_mps, self._alpha, self._planned_change(dt))
         valid = m.uwb_range_m is not None and math.isfinite(m.uwb_range_m) and m.uwb_range_m > 0
         self._range = m.uwb_range_m if valid else None
         if valid:
@@ -272,6 +272,16 @@ class MotionStack:
             and self._t - self._uwb_good_since >= sup.uwb_restore_s
         ):
             self.release_hold("uwb_lost")
+
+    def _planned_change(self, dt: float) -> float:
+        """How much the leader's shared plan changes its speed over the last ``dt``, on the
+        median rail: a planned start or stop is then known to the observer, not detected
+        late from the ranges."""
+        preview = self.tracking.preview
+        if preview is None or dt <= 0:
+            return 0.0
+        before, now = preview(np.array([self._t - dt, self._t]))
+        return (now - before) / self._rho
 
     def _curvature_ahead(self) -> np.ndarray | None:
         """The survey's curvature ahead, when it is not uniform (else the chord holds)."""

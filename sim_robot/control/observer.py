@@ -4,7 +4,9 @@ A three-state Kalman filter on s = [x, d, ḋ]: x the control distance (m), d th
 speed projected on the median rail (m/s, the disturbance of eq. 14), ḋ its rate (the
 leader brakes and pulls away at a steady ~0.5 m/s²). Between samples
 x' = x + Δt (d − v_robot) + ½Δt² ḋ with v_robot the measured wheel speed, d' = d + Δt ḋ,
-and ḋ is a random walk (white jerk).
+and ḋ is a random walk (white jerk). With the leader's plan shared, the plan's own change of
+speed over Δt enters d' (and x' by the trapezoid) as a known input: a planned start or stop
+is then followed at once, and ḋ only carries the driver's deviation from the plan.
 The measurement is x recovered from the range by the nonlinear (and curve) compensation of
 :mod:`~sim_robot.control.geometry`; its variance is the UWB variance times (∂x/∂y)² =
 (y/x)², so near abeam (x ≈ 0) the filter trusts its prediction, as it should.
@@ -101,8 +103,11 @@ class LeaderObserver:
     def x_sigma_m(self) -> float:
         return math.sqrt(max(self.P[0][0], 0.0))
 
-    def predict(self, dt_s: float, robot_speed_mps: float, alpha: float = 0.0) -> None:
-        """Propagate over dt (discretised eq. 14 with β = −1, the robot's own rail)."""
+    def predict(
+        self, dt_s: float, robot_speed_mps: float, alpha: float = 0.0, planned_dd_mps: float = 0.0
+    ) -> None:
+        """Propagate over dt (discretised eq. 14 with β = −1, the robot's own rail);
+        ``planned_dd_mps``: the change of d over dt that the leader's shared plan makes known."""
         if dt_s <= 0 or not self.initialised:
             return
         c = self.config
@@ -111,7 +116,12 @@ class LeaderObserver:
         h = dt_s
         f, h2 = 1.0 - alpha * h, 0.5 * h * h
         x, d, acc = self.s
-        self.s = [f * x + h * d + h2 * acc - h * robot_speed_mps, d + h * acc, acc]
+        k = planned_dd_mps  # known: added to d, not to its uncertainty
+        self.s = [
+            f * x + h * (d + 0.5 * k) + h2 * acc - h * robot_speed_mps,
+            d + h * acc + k,
+            acc,
+        ]
         # P' = F P Fᵀ + j² G Gᵀ, F = [[f, h, h²/2], [0, 1, h], [0, 0, 1]], written out:
         # this runs every tick, and 3×3 numpy calls cost more than the arithmetic.
         (a, b, c), (_, dd, e), (_, _, g) = self.P
