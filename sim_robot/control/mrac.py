@@ -8,7 +8,8 @@ A crossing is a small sequence of phases, one control step each ``dt``:
                "higher acceleration and lower adaptive rate" before the joint). It waits for
                the acceleration jump of the front axle meeting the splice step; without one
                by the time the rear axle would be past the expected joint (+ a margin) the
-               step was too small to matter and the crossing ends ("no_jump"). The
+               step was too small to matter: it accelerates as after a jump, and the
+               crossing ends as ``no_jump`` (not as ``crossed``). The
                supervisor starts the approach just early enough to settle at the joint
                speed (:meth:`MracConfig.approach_distance_m`), not at the post signal, so
                the robot does not crawl the detector's whole lead at the joint speed.
@@ -178,6 +179,7 @@ class MracCrossing:
         self.jump_odometry_m: float | None = None
         self.set_speed = min(c.joint_speed_mps + self.failures * c.retry_speed_step_mps, c.v_max)
         self._slow = 0
+        self._no_jump = False
 
     @property
     def reference_mps(self) -> float:
@@ -232,7 +234,14 @@ class MracCrossing:
         if self.phase == "approach" and (
             odo - self.phase_odometry_m > self._no_joint_after_m or self.k > c.cycle_steps
         ):
-            out.outcome = "no_jump"
+            if self.k > c.cycle_steps:  # the cycle ran out short of the joint (held still)
+                out.outcome = "no_jump"
+                return
+            # Both axles are past where the joint was expected: accelerate as after a jump,
+            # so that every crossing hands back at the end speed.
+            self.phase, self.k, self._no_jump = "accelerate", 0, True
+            self.jump_odometry_m = odo - c.wheelbase_m - c.no_joint_margin_m
+            self.y_r, self.theta = self.m, 0.0
             return
         if self._stalled(v, overcurrent):
             self._fail(out, "overcurrent" if overcurrent else "stalled", v)
@@ -255,7 +264,7 @@ class MracCrossing:
         settled = abs(self.y_r - c.end_speed_mps) <= 0.05 * c.end_speed_mps
         if self.phase == "accelerate" and (settled or self.k >= c.settle_steps):
             if v >= c.success_ratio * c.end_speed_mps:
-                out.outcome = "crossed"
+                out.outcome = "no_jump" if self._no_jump else "crossed"
             else:
                 self._fail(out, "end_speed_low", v)
 

@@ -86,16 +86,32 @@ def test_a_stall_brakes_backs_off_retries_and_alarms_after_the_set_failures():
     assert mrac.phase == "alarm" and out.outcome == "failed"
 
 
-def test_no_jump_ends_the_crossing_once_the_rear_axle_is_past_the_expected_joint():
+def test_without_a_jump_it_accelerates_once_the_rear_axle_is_past_the_expected_joint():
+    """No step felt: the joint speed is kept until both axles are past where the joint was
+    expected, then the crossing accelerates to the end speed as after a jump and ends as
+    ``no_jump``, handing back at the end speed like a crossing that met its step."""
     c = MracConfig()
     for ahead in (0.2, None):  # a just-in-time start, and one at the post signal
         mrac = MracCrossing(c)
         plant = FirstOrderSpeed(1.0)
         mrac.start(plant.v, plant.odo, joint_ahead_m=ahead)
-        outs = _drive(mrac, plant, 1000)
+        outs, odo = [], []
+        accel = 0.0
+        for _ in range(1000):
+            odo.append(plant.odo)
+            out = mrac.step(plant.v, accel, plant.odo, overcurrent=False)
+            outs.append(out)
+            if out.outcome is not None:
+                break
+            accel = plant.step(out.speed_mps)
         assert outs[-1].outcome == "no_jump"
+        assert not any(k == "acceleration_jump" for o in outs for k, _ in o.notes)
+        first = next(i for i, o in enumerate(outs) if o.phase == "accelerate")
         expected = (c.post_lead_m if ahead is None else ahead) + c.wheelbase_m
-        assert expected + c.no_joint_margin_m < plant.odo < expected + c.no_joint_margin_m + 0.02
+        assert expected + c.no_joint_margin_m < odo[first] < expected + c.no_joint_margin_m + 0.02
+        assert outs[first - 1].speed_mps == pytest.approx(c.joint_speed_mps, rel=0.05)
+        assert plant.v >= c.success_ratio * c.end_speed_mps
+        assert outs[-1].speed_mps == pytest.approx(c.end_speed_mps, rel=0.06)
 
 
 @settings(max_examples=40, deadline=None)
