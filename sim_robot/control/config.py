@@ -87,6 +87,10 @@ class MpcConfig:
     speeds; the `demo` run's means are 2.4 s and 0.81 m)."""
     crossing_learning_rate: float = 0.2
     """Weight of each completed crossing in the learnt duration and travel."""
+    crossing_margin_m: float = 0.25
+    """How far below the band a predicted crossing and its hand-back are planned (see
+    ``control/crossing_forecast``): it trades steady-state error for overshoot at the
+    joints (docs/paper-reproduction.md has the measured trade-off)."""
 
     @property
     def tracking_v_max(self) -> float:
@@ -158,6 +162,7 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "mpc.crossing_prior_s": (0.1, 60.0),
     "mpc.crossing_prior_m": (0.05, 20.0),
     "mpc.crossing_learning_rate": (0.0, 1.0),
+    "mpc.crossing_margin_m": (0.0, 5.0),
     "observer.range_sigma_m": (1e-4, 10.0),
     "observer.leader_jerk_sigma_mps3": (1e-6, 10.0),
     "observer.manoeuvre_jerk_mps3": (1e-6, 50.0),

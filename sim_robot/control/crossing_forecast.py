@@ -18,6 +18,14 @@ loss brings the distance back to the target instead of past it.
 How long a crossing takes and how far it carries the robot depend on the robot, the joint
 speeds and the steps; both are learnt from the crossings completed (an exponential
 average), starting from the config's prior.
+
+A crossing runs open loop: what the leader does meanwhile (its speed wanders about the
+plan), and whether the step is felt at all, shows only afterwards, as the control
+distance rising more or less than the plan said (σ ≈ 0.11 m a crossing on ``demo``). The
+band is therefore lowered by ``margin_m`` over the predicted crossing windows and the
+hand-back after them: constraint tightening, so that the unlucky crossings, not the
+average one, stay near the band, while the open stretches between joints keep the band
+where it is (a lower target everywhere would cost the steady-state error there too).
 """
 
 from __future__ import annotations
@@ -33,11 +41,18 @@ class HorizonModel:
     """β and the known robot motion per horizon step (m/s); the crossings are the steps
     with β = 0."""
 
-    __slots__ = ("beta", "known_motion_mps")
+    __slots__ = ("band_margin_m", "beta", "known_motion_mps")
 
     def __init__(self, n: int) -> None:
         self.beta = -np.ones(n)
         self.known_motion_mps = np.zeros(n)
+        self.band_margin_m = np.zeros(n)
+        """How far below its usual place the MPC's band lies at each step (m)."""
+
+
+HAND_BACK_STEPS = 2
+"""Steps after a predicted crossing that keep its margin: the peak of the control distance
+comes 0.2–0.4 s after the hand-back, while the speed loop climbs past the leader's speed."""
 
 
 class CrossingForecast:
@@ -53,6 +68,7 @@ class CrossingForecast:
         prior_duration_s: float,
         prior_distance_m: float,
         learning_rate: float,
+        margin_m: float = 0.0,
     ) -> None:
         if not prior_duration_s > 0 or not prior_distance_m > 0:
             raise ValueError(
@@ -65,6 +81,8 @@ class CrossingForecast:
         self.duration_s, self.distance_m = prior_duration_s, prior_distance_m
         self.learning_rate = learning_rate
         self.learnt = 0
+        self.margin_m = margin_m
+        """How far below the band a predicted crossing and its hand-back are planned."""
         self._model = HorizonModel(N)
 
     @property
@@ -91,11 +109,13 @@ class CrossingForecast:
         """Roll ``plan_u`` (the speeds planned for the horizon's steps) forward from
         ``odometry_m``; a step that comes within ``approach_m(its speed)`` of a joint
         (``next_joint_m``, then every panel) starts a crossing of the learnt duration,
-        during which the robot moves at the crossing speed instead of the plan's. The
-        result is one buffer, rewritten by every call: use it before the next."""
+        during which the robot moves at the crossing speed instead of the plan's and the
+        band is lowered by :attr:`margin_m` (to the hand-back's end). The result is one
+        buffer, rewritten by every call: use it before the next."""
         m, dt = self._model, self.dt
         m.beta.fill(-1.0)
         m.known_motion_mps.fill(0.0)
+        m.band_margin_m.fill(0.0)
         v_c, steps = self.speed_mps, max(1, round(self.duration_s / dt))
         p, joint, k = odometry_m, next_joint_m, 0
         while k < self.N:
@@ -106,6 +126,7 @@ class CrossingForecast:
                 end = min(self.N, k + steps)
                 m.beta[k:end] = 0.0
                 m.known_motion_mps[k:end] = v_c
+                m.band_margin_m[k : end + HAND_BACK_STEPS] = self.margin_m
                 p += v_c * dt * (end - k)
                 joint += self.panel_length_m
                 k = end

@@ -8,9 +8,10 @@ banded (bandwidth ~3), so OSQP's LDLᵀ factorisation and each iteration cost O(
 instead of the dense O(N²) Hessian of the condensed form.
 
 A soft upper band keeps the leader from pulling away beyond the target: slack variables
-s_i with x_i − s_i ≤ x_p + band (+ any excess of x_0 beyond it over band_relax), priced
-W s_i² (a stated soft constraint:
-too far is worse than too close, for the UWB link and the line of sight). No s_i ≥ 0 row
+s_i with x_i − s_i ≤ x_p + band − margin_i (+ any excess of x_0 beyond it over
+band_relax), priced W s_i² (a stated soft constraint: too far is worse than too close,
+for the UWB link and the line of sight); margin_i lowers the band where the robot will
+run open loop (the joint crossings, see crossing_forecast). No s_i ≥ 0 row
 is needed: W s_i² is least at s_i = 0, so the optimum has s_i = max(0, x_i − the band) anyway,
 and the redundant rows would only cost ADMM work.
 
@@ -219,12 +220,14 @@ class LtvMpc:
         x_p: np.ndarray | float,
         alpha: np.ndarray | float = 0.0,
         beta: np.ndarray | float = -1.0,
+        band_margin: np.ndarray | float = 0.0,
     ) -> MpcSolution:
         """Plan N inputs from the estimated control distance ``x0`` (eq. 17).
 
         ``d`` is the disturbance forecast over the horizon (m/s: the leader's motion
         projected on the robot's rail), ``u_prev`` the input applied last, ``x_p`` the
-        target control distance; scalars are held constant over the horizon.
+        target control distance, ``band_margin`` how far below its usual place the band
+        lies at each step (m); scalars are held constant over the horizon.
         """
         N, dt, w = self.N, self.dt, self.weights
         d = self._over_horizon("d", d)
@@ -255,6 +258,7 @@ class LtvMpc:
         # the slack the QP carries is at most `band_relax`.
         band = self._u[3 * N :]
         np.add(x_p, self.band + max(0.0, x0 - x_p[0] - self.band - self.band_relax), out=band)
+        band -= band_margin
         band *= E[3 * N :]
         self._solver.update_data_vec(q=q, l=self._l, u=self._u)
         if self._z_prev is not None:

@@ -71,6 +71,7 @@ class MotionStack:
             prior_duration_s=c.crossing_prior_s,
             prior_distance_m=c.crossing_prior_m,
             learning_rate=c.crossing_learning_rate,
+            margin_m=c.crossing_margin_m,
         )
         self._events: list[ControlEvent] = []
         self._t = 0.0

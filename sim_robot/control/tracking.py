@@ -124,14 +124,16 @@ class MpcTracking(Tracking):
         alpha: float,
         horizon: HorizonModel | None = None,
     ) -> TrackingStep:
-        """One plan; ``horizon`` carries the predicted crossings (β = 0 there, and the
-        robot's known motion through them subtracted from the disturbance)."""
+        """One plan; ``horizon`` carries the predicted crossings (β = 0 there, the
+        robot's known motion through them subtracted from the disturbance, the band
+        lowered by their margin)."""
         c = self.config.mpc
         beta: np.ndarray | float = -1.0
+        margin: np.ndarray | float = 0.0
         if horizon is not None:
             d = np.asarray(d, float) - horizon.known_motion_mps
-            beta = horizon.beta
-        sol = self.mpc.solve(x_hat, d, u_prev, c.target_control_distance_m, alpha, beta)
+            beta, margin = horizon.beta, horizon.band_margin_m
+        sol = self.mpc.solve(x_hat, d, u_prev, c.target_control_distance_m, alpha, beta, margin)
         if sol.success:
             self._plan_t, self._plan_u = t_s, sol.u
             self._since_good = 0

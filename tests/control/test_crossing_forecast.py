@@ -5,7 +5,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from sim_robot.control.crossing_forecast import CrossingForecast
+from sim_robot.control.crossing_forecast import HAND_BACK_STEPS, CrossingForecast
 from sim_robot.control.mrac import MracConfig
 
 N, DT, PANEL, LEAD = 150, 0.2, 4.0, 0.6
@@ -106,3 +106,15 @@ def test_windows_never_overlap_and_are_at_most_one_crossing_long(plan, ahead, du
     assert all(end - start <= steps for start, end in runs)
     assert set(np.unique(m.beta)) <= {0.0, -1.0}
     assert np.all(np.isfinite(m.known_motion_mps))
+
+
+def test_the_band_margin_covers_each_crossing_and_its_hand_back_only():
+    f = _forecast(margin_m=0.2)
+    m = f.model(next_joint_m=11.6, odometry_m=10.0, plan_u=np.full(N, 0.5), approach_m=AT_POST)
+    lowered = np.zeros(N, bool)
+    for start, end in _runs(m.beta == 0.0):
+        lowered[start : end + HAND_BACK_STEPS] = True
+    assert lowered.sum() > 2 * (15 + HAND_BACK_STEPS) - 1  # at least two crossings seen
+    assert np.all(m.band_margin_m[lowered] == 0.2)
+    assert np.all(m.band_margin_m[~lowered] == 0.0)
+    assert np.all(_forecast().model(11.6, 10.0, np.full(N, 0.5), AT_POST).band_margin_m == 0.0)

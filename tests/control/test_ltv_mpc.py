@@ -79,7 +79,7 @@ def test_bad_settings_name_the_parameter():
         LtvMpc(v_min=1.0, v_max=0.5)
 
 
-def _reference_plan(m: LtvMpc, x0, d, u_prev, x_p, alpha, beta):
+def _reference_plan(m: LtvMpc, x0, d, u_prev, x_p, alpha, beta, margin):
     """The same QP written plainly (dense, [u, x, s] blocks, with s ≥ 0), solved tightly."""
     N, dt, w = m.N, m.dt, m.weights
     one, nil = np.eye(N), np.zeros((N, N))
@@ -103,7 +103,7 @@ def _reference_plan(m: LtvMpc, x0, d, u_prev, x_p, alpha, beta):
         ]
     )
     rhs = d * dt + (1 - alpha[0] * dt) * x0 * first
-    ub = x_p + m.band + max(0.0, x0 - x_p[0] - m.band - m.band_relax)
+    ub = x_p + m.band - margin + max(0.0, x0 - x_p[0] - m.band - m.band_relax)
     du = m.a_max * dt
     A = np.vstack(
         [
@@ -135,21 +135,43 @@ def _reference_plan(m: LtvMpc, x0, d, u_prev, x_p, alpha, beta):
 
 
 def test_plans_match_the_plainly_written_qp_as_alpha_and_beta_change():
-    """Scaling, the cached α/β entries and the dropped s ≥ 0 rows leave the optimum alone."""
+    """Scaling, the cached α/β entries, the dropped s ≥ 0 rows and the band's margin over a
+    crossing leave the optimum alone."""
     N = 30
     m = LtvMpc(N=N, v_min=0.0, v_max=0.95, band=0.05, band_relax=0.1, eps=1e-8, max_iter=100000)
     k = np.arange(N)
     crossing = k % 10 < 4
+    beta_crossing, none = np.where(crossing, 0.0, -1.0), np.zeros(N)
     cases = [
-        (26.0, np.full(N, 0.9), 0.3, np.zeros(N), -np.ones(N)),  # beyond the band: slacks
-        (26.0, 0.9 - 0.37 * crossing, 0.6, 0.02 * np.sin(k), np.where(crossing, 0.0, -1.0)),
-        (24.0, np.linspace(0.8, 0.0, N), 0.9, np.full(N, 0.01), np.where(k > 20, 0.0, -1.0)),
-        (26.0, np.full(N, 0.9), 0.3, np.zeros(N), -np.ones(N)),  # back to the first matrices
+        (26.0, np.full(N, 0.9), 0.3, none, -np.ones(N), none),  # beyond the band: slacks
+        (26.0, 0.9 - 0.37 * crossing, 0.6, 0.02 * np.sin(k), beta_crossing, none),
+        (24.0, np.linspace(0.8, 0.0, N), 0.9, np.full(N, 0.01), np.where(k > 20, 0.0, -1.0), none),
+        (26.0, np.full(N, 0.9), 0.3, none, -np.ones(N), none),  # back to the first matrices
+        (24.8, 0.9 - 0.37 * crossing, 0.6, none, beta_crossing, 0.3 * crossing),  # a margin
     ]
     x_p = np.full(N, 25.0)
-    for x0, d, u_prev, alpha, beta in cases:
-        sol = m.solve(x0, d, u_prev, x_p, alpha=alpha, beta=beta)
+    for x0, d, u_prev, alpha, beta, margin in cases:
+        sol = m.solve(x0, d, u_prev, x_p, alpha=alpha, beta=beta, band_margin=margin)
         assert sol.success, sol.status
-        u, x = _reference_plan(m, x0, d, u_prev, x_p, alpha, beta)
+        u, x = _reference_plan(m, x0, d, u_prev, x_p, alpha, beta, margin)
         np.testing.assert_allclose(sol.u, u, atol=1e-4)
         np.testing.assert_allclose(sol.x, x, atol=1e-4)
+
+
+def test_a_margin_over_a_crossing_plans_the_robot_closer_before_it():
+    """The band lowered over a window without input authority: the plan arrives at the
+    window nearer the leader, so the crossing's loss ends below the band."""
+    N = 60
+    k = np.arange(N)
+    crossing = (k >= 30) & (k < 42)
+    beta = np.where(crossing, 0.0, -1.0)
+    d = np.where(crossing, 0.4 - 0.33, 0.4)  # the leader's motion less the crossing's own
+    ends = {}
+    for margin in (0.0, 0.3):
+        m = LtvMpc(N=N, v_min=0.0, v_max=0.95, band=0.05, eps=1e-7, max_iter=100000)
+        sol = m.solve(25.0, d, 0.4, 25.0, beta=beta, band_margin=margin * crossing)
+        assert sol.success, sol.status
+        ends[margin] = sol.x[41]  # x at the end of the window
+    assert ends[0.0] > 25.0 + 0.05  # at the band, the loss carries the robot past it
+    assert ends[0.3] < ends[0.0] - 0.2
+    assert ends[0.3] < 25.0 - 0.15  # soft: the slack's price holds it near the lowered band
