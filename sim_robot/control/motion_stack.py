@@ -93,7 +93,8 @@ class MotionStack:
         self._rho = 1.0
         self._range: float | None = None
         self._fault_cause: str | None = None
-        self._cross_start: tuple[float, float, float] | None = None
+        self._cross_start: tuple[float, float] | None = None
+        """Time and odometry at the crossing's start."""
         self._lead_travel = 0.0
         self._coating_seen_busy = False
         self._survey: RouteSurvey | None = None
@@ -335,7 +336,7 @@ class MotionStack:
             stalled=cause == "stalled",
             joint_ahead_m=self.joint_watch.joint_ahead_m,
         )
-        self._cross_start = (self._t, m.odometry_m, self.observer.d_mps)
+        self._cross_start = (self._t, m.odometry_m)
         self._lead_travel = 0.0
         self._interrupted_crossing = True
 
@@ -367,7 +368,7 @@ class MotionStack:
         return MotionCommand(out.speed_mps, brake=out.brake)
 
     def _finish_crossing(self, outcome: str, m: Measurements) -> None:
-        t0, odo0, _d0 = self._cross_start
+        t0, odo0 = self._cross_start
         self._interrupted_crossing = False
         lost = self._lead_travel - (m.odometry_m - odo0)
         self._emit(
