@@ -79,6 +79,8 @@ class JointWatch:
         self._crossing_post_odo, self.joint_ahead_m = None, None
         if splice:
             self._due = (m.odometry_m, m.odometry_m + self.config.mrac.post_lead_m)
+        if self._due is not None and self._due[1] < m.odometry_m - self.config.mrac.wheelbase_m:
+            self._due = None  # both axles are past it: the crossing it came during crossed it
         if self._due is not None and self._approach_due(m, last_cmd_mps):
             (self._crossing_post_odo, joint), self._due = self._due, None
             self.joint_ahead_m = joint - m.odometry_m
@@ -107,9 +109,14 @@ class JointWatch:
         return ahead <= self.approach_distance_m(v)
 
     def note_post(self, odometry_m: float) -> None:
-        """A post signal outside tracking (e.g. during a crossing) still re-anchors."""
+        """A post signal outside tracking (e.g. during a crossing) still re-anchors, and a
+        splice post still announces its joint: a false echo can start a crossing just
+        short of a real splice, whose own signal then comes during that crossing (seen on
+        ``highway-20km``: the robot later stood against the unannounced step and stalled)."""
         if self._at_splice(odometry_m):
             self._last_post_odo, self._splice_seen = odometry_m, True
+            if self.config.supervisor.cross_at_posts:
+                self._due = (odometry_m, odometry_m + self.config.mrac.post_lead_m)
 
     def crossing_started(self) -> None:
         """A crossing started for another cause (a missed post, a stall) takes the joint

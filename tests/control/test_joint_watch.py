@@ -94,3 +94,26 @@ def test_no_splice_is_forecast_while_crossing_is_off():
     w = JointWatch(ControlConfig.from_mapping({"supervisor": {"cross_at_posts": False}}))
     w.cause(_sample(10.0, post=True), 0.5, 0.2)
     assert w.next_joint_m is None
+
+
+def test_a_splice_signalled_during_a_crossing_is_crossed_after_it():
+    """A false echo 0.6 m short of a splice starts a crossing; the splice's own signal
+    comes during it. Once tracking resumes, that joint is still approached."""
+    w = JointWatch(AT_POST)
+    assert w.cause(_sample(10.0, post=True), 0.5, 0.2) == "post_detected"  # the false echo
+    w.crossing_started()
+    w.note_post(10.6)  # the real splice post, seen while crossing the phantom joint
+    w.crossing_done("no_jump")
+    assert w.next_joint_m == pytest.approx(11.2)
+    assert w.cause(_sample(10.9), 0.5, 0.2) == "post_detected"
+    assert w.joint_ahead_m == pytest.approx(0.3)
+
+
+def test_a_joint_announced_during_a_crossing_that_crossed_it_is_not_crossed_again():
+    w = JointWatch(AT_POST)
+    w.cause(_sample(10.0, post=True), 0.5, 0.2)
+    w.crossing_started()
+    w.note_post(10.1)
+    w.crossing_done("crossed")
+    # tracking resumes with both axles past 10.7 (the wheelbase is 0.3 m)
+    assert w.cause(_sample(11.1), 0.5, 0.2) is None
