@@ -110,12 +110,14 @@ class JointWatch:
 
     def note_post(self, odometry_m: float) -> None:
         """A post signal outside tracking (e.g. during a crossing) still re-anchors, and a
-        splice post still announces its joint: a false echo can start a crossing just
-        short of a real splice, whose own signal then comes during that crossing (seen on
-        ``highway-20km``: the robot later stood against the unannounced step and stalled)."""
+        splice post still announces its joint once the splice phase is known: a false echo
+        can start a crossing just short of a real splice, whose own signal then comes during
+        that crossing (seen on ``highway-20km``: the robot later stood against the
+        unannounced step and stalled). Before the phase is known every post counts as a
+        splice, and a reinforced stretch's mid-panel posts would each add a crossing."""
         if self._at_splice(odometry_m):
             self._last_post_odo, self._splice_seen = odometry_m, True
-            if self.config.supervisor.cross_at_posts:
+            if self._splice_anchor_odo is not None and self.config.supervisor.cross_at_posts:
                 self._due = (odometry_m, odometry_m + self.config.mrac.post_lead_m)
 
     def crossing_started(self) -> None:

@@ -96,21 +96,43 @@ def test_no_splice_is_forecast_while_crossing_is_off():
     assert w.next_joint_m is None
 
 
-def test_a_splice_signalled_during_a_crossing_is_crossed_after_it():
-    """A false echo 0.6 m short of a splice starts a crossing; the splice's own signal
-    comes during it. Once tracking resumes, that joint is still approached."""
+def _anchored_at(odometry_m: float) -> JointWatch:
+    """A watch whose splice phase is known: a crossing at the post at ``odometry_m`` met
+    its step."""
     w = JointWatch(AT_POST)
-    assert w.cause(_sample(10.0, post=True), 0.5, 0.2) == "post_detected"  # the false echo
+    assert w.cause(_sample(odometry_m, post=True), 0.5, 0.2) == "post_detected"
     w.crossing_started()
-    w.note_post(10.6)  # the real splice post, seen while crossing the phantom joint
+    w.crossing_done("crossed")
+    return w
+
+
+def test_a_splice_signalled_during_a_crossing_is_crossed_after_it():
+    """A false echo 0.7 m short of a splice starts a crossing; the splice's own signal
+    comes during it. Once tracking resumes, that joint is still approached."""
+    w = _anchored_at(6.0)
+    assert w.cause(_sample(9.3, post=True), 0.5, 0.2) == "post_detected"  # the false echo
+    w.crossing_started()
+    w.note_post(10.0)  # the real splice post, seen while crossing the phantom joint
     w.crossing_done("no_jump")
-    assert w.next_joint_m == pytest.approx(11.2)
-    assert w.cause(_sample(10.9), 0.5, 0.2) == "post_detected"
+    assert w.next_joint_m == pytest.approx(10.6)
+    assert w.cause(_sample(10.3), 0.5, 0.2) == "post_detected"
     assert w.joint_ahead_m == pytest.approx(0.3)
 
 
-def test_a_joint_announced_during_a_crossing_that_crossed_it_is_not_crossed_again():
+def test_a_post_during_a_crossing_announces_nothing_before_the_splice_phase_is_known():
+    """Until a step has been felt every post counts as a splice: on a reinforced stretch
+    the mid-panel posts met during a crossing would each add a crossing."""
     w = JointWatch(AT_POST)
+    w.cause(_sample(10.0, post=True), 0.5, 0.2)
+    w.crossing_started()
+    w.note_post(10.7)
+    w.crossing_done("no_jump")
+    assert w.next_joint_m == pytest.approx(10.7 + 4.0 + 0.6)
+    assert w.cause(_sample(11.0), 0.5, 0.2) is None
+
+
+def test_a_joint_announced_during_a_crossing_that_crossed_it_is_not_crossed_again():
+    w = _anchored_at(6.0)
     w.cause(_sample(10.0, post=True), 0.5, 0.2)
     w.crossing_started()
     w.note_post(10.1)

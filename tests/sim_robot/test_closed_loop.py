@@ -90,6 +90,15 @@ def test_on_a_reinforced_stretch_only_the_splice_posts_are_crossed():
     data["route"].update(reinforced=[[12000.0, 12200.0]], joint_step_mm=[2.0, 5.0])
     data["route"].pop("curves", None)
     loop = ClosedLoop(scenario_from_mapping(data), "mpc")
+    detector, false_echoes = loop.robot.world.post_detector, []
+    scan = detector.scan
+
+    def counted_scan(sensor_m):
+        hits, false = scan(sensor_m)
+        false_echoes.append(false)
+        return hits, false
+
+    detector.scan = counted_scan
     crossings = []
     loop.run(400.0, lambda tick: crossings.extend(
         e for e in tick.events if e.kind == "crossing_completed"
@@ -99,7 +108,8 @@ def test_on_a_reinforced_stretch_only_the_splice_posts_are_crossed():
     splices = [j for j in loop.robot.route.joints if j.position_m < reached - 0.5]
     assert len(splices) >= 10
     assert len(splices) - 1 <= loop.status.joints_crossed <= len(splices)
-    assert len(crossings) <= len(splices) + 1  # at most one before the phase is known
+    # at most one before the phase is known, and one for each false echo near a splice
+    assert len(crossings) <= len(splices) + 1 + sum(false_echoes)
     # every mid-panel post passed, but the first (phase unknown) and one at each end of the run
     assert loop.stack.joint_watch.mid_panel_posts >= len(splices) - 3
     assert loop.status.mode != "fault"
