@@ -28,7 +28,10 @@ the MPC also sees the joints ahead and the surveyed path: figures from then on a
 comparable with the earlier ones. Later on 2026-12-13 the crossing started just in
 time (`supervisor.approach_start`, docs/paper-reproduction.md interpretation 20); the
 baseline is the same hour with crossings started at the post signal, as before, measured
-in the same run: `speedup_vs_at_post` is its wall time over ours."""
+in the same run: `speedup_vs_at_post` is its wall time over ours. The hour runs without
+the leader's plan, so the plan's use in the observer and the crossing margin (both added
+on 2026-12-13, plan only) are not in it; a crossing without a jump re-accelerating to the
+end speed (the same day) is."""
 
 SIM_S = 3600.0
 

@@ -38,7 +38,12 @@ The figures move with the shared machine's load. On 2026-12-13, three runs inter
 with three of the same benchmark on ltv_mpc as it was before (main at b205949) gave: our
 median 0.145–0.148 ms (before 0.263–0.271), p99 0.79–0.81 ms (2.1–2.5), 17.0–17.7×
 against CVXPY (9.3–9.7×), 138–140× against do-mpc (118–123×); β changing every step:
-median 0.65–0.66 ms, 34 iterations (3.84 ms, 192 iterations)."""
+median 0.65–0.66 ms, 34 iterations (3.84 ms, 192 iterations).
+Later on 2026-12-13 the solve took the band's margin over predicted crossings (one vector
+subtraction a step): seven runs gave a median of 0.147–0.207 ms, p99 0.79–1.58 ms,
+13.6–19.8× against CVXPY, 142–156× against do-mpc; two of them interleaved with two on
+the code before it (main at 2207297) gave the same medians (0.147 against 0.149 ms) and
+p99s of 0.79–0.94 against 0.79 ms. Single runs miss the p99 and CVXPY goals under load."""
 
 _N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=300.0)
