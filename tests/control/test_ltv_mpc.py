@@ -31,9 +31,16 @@ def test_updates_keep_the_sparsity_pattern_factorised_once():
     x0=st.floats(0.0, 80.0),
     d=st.floats(0.0, 0.95),  # the tracking layer keeps the forecast within [0, v_max]
     u_prev=st.floats(-0.5, 1.5),
+    crossing=st.tuples(st.integers(0, 59), st.integers(1, 20)),
+    margin=st.floats(0.0, 1.0),
 )
-def test_planned_inputs_respect_speed_and_increment_bounds(mpc, x0, d, u_prev):
-    sol = mpc.solve(x0, d, u_prev, 25.0)
+def test_planned_inputs_respect_speed_and_increment_bounds(mpc, x0, d, u_prev, crossing, margin):
+    """For any start, leader motion and previous input, with or without a predicted
+    crossing (β = 0, the band lowered by a margin): the plan keeps every bound."""
+    start, length = crossing
+    window = (np.arange(60) >= start) & (np.arange(60) < start + length)
+    beta = np.where(window, 0.0, -1.0)
+    sol = mpc.solve(x0, d, u_prev, 25.0, beta=beta, band_margin=margin * window)
     assert sol.success, sol.status
     tol = 0.02  # OSQP meets the bounds to its (relative) tolerance; tracking then clips
     assert np.all(sol.u >= -tol) and np.all(sol.u <= 0.95 + tol)
