@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import collections
-import dataclasses
 import time
 
 from sim_robot.closed_loop import ClosedLoop
@@ -38,9 +37,8 @@ SIM_S = 3600.0
 
 def _hour(approach_start: str) -> dict:
     scenario = load_scenario("demo")
-    config = ControlConfig.from_mapping(scenario.control)
-    config = dataclasses.replace(
-        config, supervisor=dataclasses.replace(config.supervisor, approach_start=approach_start)
+    config = ControlConfig.from_mapping(scenario.control).with_settings(
+        {"supervisor.approach_start": approach_start}
     )
     loop = ClosedLoop(scenario, "mpc", control=config, keep_truth=False)
     mpc = loop.stack.tracking.mpc

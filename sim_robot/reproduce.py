@@ -13,7 +13,6 @@ the number. Samples are the control instants (Δt = 0.2 s while tracking).
 
 from __future__ import annotations
 
-import dataclasses
 import tomllib
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -109,9 +108,7 @@ class TrackingTrace:
 
 def tracking_only(config: ControlConfig) -> ControlConfig:
     """The paper's 4.1 set-up: posts are counted, no crossing is made."""
-    return dataclasses.replace(
-        config, supervisor=dataclasses.replace(config.supervisor, cross_at_posts=False)
-    )
+    return config.with_settings({"supervisor.cross_at_posts": False})
 
 
 class TraceRecorder:
@@ -283,9 +280,7 @@ def compensation_study(*, quick: bool = False) -> tuple[dict, dict]:
     for road in (load_scenario("paper"), curved("paper")):
         duration = 300.0 if quick else road.duration_s
         base = ControlConfig.from_mapping(road.control)
-        lin = dataclasses.replace(
-            base, observer=dataclasses.replace(base.observer, compensation="linearised")
-        )
+        lin = base.with_settings({"observer.compensation": "linearised"})
         for label, cfg in (("exact", base), ("linearised", lin)):
             key = f"{road.name}.{label}"
             traces[key] = record_tracking(
@@ -431,7 +426,7 @@ def _pid_trial(args: tuple[float, float, float, int, float]) -> dict:
     kp, ki, kd, seed, duration = args
     scenario = load_scenario("paper")
     base = ControlConfig.from_mapping(scenario.control)
-    cfg = dataclasses.replace(base, pid=dataclasses.replace(base.pid, kp=kp, ki=ki, kd=kd))
+    cfg = base.with_settings({"pid.kp": kp, "pid.ki": ki, "pid.kd": kd})
     tr = record_tracking(scenario, "pid", control=cfg, duration_s=duration, seed=seed)
     m = tracking_metrics(tr)
     dt = float(np.median(np.diff(tr.t)))

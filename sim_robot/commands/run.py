@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import collections
-import dataclasses
 import json
 import sys
 import time
@@ -57,15 +56,11 @@ def main(args: argparse.Namespace) -> int:
         config = ControlConfig.from_mapping(scenario.control)
         if args.tracking_only:
             config = tracking_only(config)
-        if args.crossing_preview is not None:
-            config = dataclasses.replace(
-                config, mpc=dataclasses.replace(config.mpc, crossing_preview=args.crossing_preview)
-            )
-        if args.approach is not None:
-            config = dataclasses.replace(
-                config,
-                supervisor=dataclasses.replace(config.supervisor, approach_start=args.approach),
-            )
+        overrides = {
+            "mpc.crossing_preview": args.crossing_preview,
+            "supervisor.approach_start": args.approach,
+        }
+        config = config.with_settings({k: v for k, v in overrides.items() if v is not None})
         loop = ClosedLoop(
             scenario, args.controller, args.seed, control=config, leader_preview=args.preview
         )

@@ -251,6 +251,25 @@ class ControlConfig:
         config._check_consistency()
         return config
 
+    def with_settings(self, settings: Mapping[str, Any]) -> ControlConfig:
+        """This config with ``{"section.key": value}`` changed, each checked as
+        :meth:`from_mapping` checks it (the command-line overrides of one run)."""
+        tables: dict[str, dict[str, Any]] = {}
+        for dotted, value in settings.items():
+            name, _, key = dotted.partition(".")
+            if name not in _SECTIONS:
+                raise ControlConfigError(f"control.{dotted}: unknown section {name!r}")
+            tables.setdefault(name, {})[key] = value
+        changed = {}
+        for name, table in tables.items():
+            checked = _section(name, _SECTIONS[name], table)
+            changed[name] = dataclasses.replace(
+                getattr(self, name), **{key: getattr(checked, key) for key in table}
+            )
+        config = dataclasses.replace(self, **changed)
+        config._check_consistency()
+        return config
+
     def _check_consistency(self) -> None:
         if not self.mpc.tracking_v_min < self.mpc.tracking_v_max:
             raise ControlConfigError(

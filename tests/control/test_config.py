@@ -45,3 +45,23 @@ def test_a_survey_step_out_of_range_is_refused_with_its_range():
         ControlConfigError, match=r"control\.observer\.survey_step_m: .*\[0\.05, 5\]"
     ):
         ControlConfig.from_mapping({"observer": {"survey_step_m": 0.0}})
+
+
+def test_settings_changed_one_by_one_are_checked_as_in_a_scenario():
+    base = ControlConfig.from_mapping({"mpc": {"T": 500.0}})
+    changed = base.with_settings(
+        {"supervisor.approach_start": "at_post", "mpc.crossing_margin_m": 0}
+    )
+    assert changed.supervisor.approach_start == "at_post"
+    assert changed.mpc.crossing_margin_m == 0.0 and changed.mpc.T == 500.0  # the rest kept
+    assert base.supervisor.approach_start == "just_in_time"  # a new config, not a change
+    with pytest.raises(
+        ControlConfigError, match=r"control\.supervisor\.approach_start: expected one of"
+    ):
+        base.with_settings({"supervisor.approach_start": "late"})
+    with pytest.raises(ControlConfigError, match=r"control\.mpc\.crossing_margin_m: .*\[0, 5\]"):
+        base.with_settings({"mpc.crossing_margin_m": -1.0})
+    with pytest.raises(ControlConfigError, match=r"control\.mpc\.W2: unknown key"):
+        base.with_settings({"mpc.W2": 1.0})
+    with pytest.raises(ControlConfigError, match="unknown section 'plant'"):
+        base.with_settings({"plant.mass_kg": 1.0})

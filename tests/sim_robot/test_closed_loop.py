@@ -1,6 +1,5 @@
 """The closed loop: plant + sensors + motion stack on one tick, with external requests."""
 
-import dataclasses
 import tomllib
 
 import numpy as np
@@ -121,9 +120,8 @@ def _excess_over_target(
     """Mean true excess of the control distance over the target, max(0, x − x_p), from the
     first time it was reached (m): every crossing's overshoot counts, not only the largest,
     which a single gust of the leader's speed decides."""
-    config = ControlConfig.from_mapping(scenario.control)
-    config = dataclasses.replace(
-        config, mpc=dataclasses.replace(config.mpc, crossing_preview=crossing_preview)
+    config = ControlConfig.from_mapping(scenario.control).with_settings(
+        {"mpc.crossing_preview": crossing_preview}
     )
     loop = ClosedLoop(scenario, "mpc", control=config, leader_preview=True)
     x = []
@@ -151,9 +149,8 @@ def test_without_the_leader_plan_the_joints_ahead_are_used_only_when_asked_alway
     demo = load_scenario("demo")
 
     def trace(mode: str) -> list[float]:
-        config = ControlConfig.from_mapping(demo.control)
-        config = dataclasses.replace(
-            config, mpc=dataclasses.replace(config.mpc, crossing_preview=mode)
+        config = ControlConfig.from_mapping(demo.control).with_settings(
+            {"mpc.crossing_preview": mode}
         )
         loop = ClosedLoop(demo, "mpc", control=config)
         x: list[float] = []
