@@ -374,9 +374,11 @@ class RobotRuntime:
         *,
         severity: Severity = "info",
         data: dict | None = None,
+        session_id: str | None = None,
     ) -> None:
+        """Queue an event of the session under way (or of ``session_id``)."""
         event = Event(
-            session_id=self.session_id,
+            session_id=session_id or self.session_id,
             event=kind,
             severity=severity,
             message=message,
@@ -388,14 +390,13 @@ class RobotRuntime:
         """End, as aborted, the sessions an earlier boot of this robot died in: the console
         would otherwise keep them running for ever."""
         for sid in session_ids:
-            event = Event(
-                session_id=sid,
-                event=EventKind.SESSION_ENDED,
+            self._event(
+                EventKind.SESSION_ENDED,
+                f"session {sid} ended: the robot restarted during it",
                 severity="warning",
-                message=f"session {sid} ended: the robot restarted during it",
                 data={"aborted": True, "cause": "restart"},
+                session_id=sid,
             )
-            self._pending.append((self.clock.utc_now(), event))
 
     def _note_mode(self) -> None:
         mode = self.mode
