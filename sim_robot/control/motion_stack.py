@@ -93,6 +93,9 @@ class MotionStack:
         self._rho = 1.0
         self._range: float | None = None
         self._fault_cause: str | None = None
+        self._planned_speed: float | None = None
+        """The leader's planned speed at the last tick (with its plan shared)."""
+        self._now = np.zeros(1)
         self._cross_start: tuple[float, float] | None = None
         """Time and odometry at the crossing's start."""
         self._lead_travel = 0.0
@@ -276,14 +279,18 @@ class MotionStack:
             self.release_hold("uwb_lost")
 
     def _planned_change(self, dt: float) -> float:
-        """How much the leader's shared plan changes its speed over the last ``dt``, on the
-        median rail: a planned start or stop is then known to the observer, not detected
-        late from the ranges."""
+        """How much the leader's shared plan has changed its speed since the last tick, on
+        the median rail: a planned start or stop is then known to the observer, not
+        detected late from the ranges. One look at the plan a tick: the last is kept."""
         preview = self.tracking.preview
-        if preview is None or dt <= 0:
+        if preview is None:
+            self._planned_speed = None
             return 0.0
-        before, now = preview(np.array([self._t - dt, self._t]))
-        return (now - before) / self._rho
+        self._now[0] = self._t
+        before, self._planned_speed = self._planned_speed, float(preview(self._now)[0])
+        if before is None or dt <= 0:
+            return 0.0
+        return (self._planned_speed - before) / self._rho
 
     def _curvature_ahead(self) -> np.ndarray | None:
         """The survey's curvature ahead, when it is not uniform (else the chord holds)."""
