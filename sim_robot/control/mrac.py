@@ -231,12 +231,10 @@ class MracCrossing:
             self.jump_odometry_m = odo
             out.notes.append(("acceleration_jump", {"speed_mps": v, "accel_mps2": a}))
             return
-        if self.phase == "approach" and (
-            odo - self.phase_odometry_m > self._no_joint_after_m or self.k > c.cycle_steps
-        ):
-            if self.k > c.cycle_steps:  # the cycle ran out short of the joint (held still)
-                out.outcome = "no_jump"
-                return
+        if self.phase == "approach" and self.k > c.cycle_steps:
+            out.outcome = "no_jump"  # the cycle ran out short of the joint (held still)
+            return
+        if self.phase == "approach" and odo - self.phase_odometry_m > self._no_joint_after_m:
             # Both axles are past where the joint was expected: accelerate as after a jump,
             # so that every crossing hands back at the end speed.
             self.phase, self.k, self._no_jump = "accelerate", 0, True
