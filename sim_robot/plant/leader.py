@@ -5,6 +5,9 @@ stops at inspection points: accelerate, cruise for ``move_s``, decelerate, dwell
 for ``dwell_s``), ``constant``, and ``scripted`` (a CSV of time and speed, linearly
 interpolated, the last speed held). Speed noise is an Ornstein–Uhlenbeck process
 added while the vehicle moves; the vehicle never reverses (a driven car in a lane).
+The noise is drawn on a fixed 50 ms grid of the leader's own clock and interpolated
+between its points, so one seed gives the same driver whatever ticks the robot's
+controller asks for: runs of different controllers meet the same leader.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ import numpy as np
 __all__ = ["LeaderConfig", "LeaderVehicle", "read_speed_profile"]
 
 PROFILES = ("periodic", "constant", "scripted")
+_NOISE_STEP_S = 0.05
+"""The grid of the driver's speed noise (s)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,7 +77,10 @@ class LeaderVehicle:
         self.lane_path_m = lane_start_m
         self.speed_mps = 0.0
         self.t_s = 0.0
-        self._noise = 0.0
+        self._noise_k = 0
+        """Index of the noise grid point at or before ``t_s``."""
+        self._noise_pair = (0.0, self._next_noise(0.0))
+        """The noise at grid points ``_noise_k`` and ``_noise_k + 1``."""
         if config.script:
             self._script_t = np.array([r[0] for r in config.script])
             self._script_v = np.array([r[1] for r in config.script])
@@ -98,18 +106,30 @@ class LeaderVehicle:
         return 0.0
 
     def advance(self, dt_s: float) -> None:
-        """Move the leader on by ``dt_s`` (sub-stepped at 50 ms)."""
-        c = self.config
-        n = max(1, math.ceil(dt_s / 0.05 - 1e-9))
+        """Move the leader on by ``dt_s`` (sub-stepped at 50 ms at most)."""
+        n = max(1, math.ceil(dt_s / _NOISE_STEP_S - 1e-9))
         h = dt_s / n
         for _ in range(n):
-            planned = self.planned_speed(self.t_s + h)
-            if c.speed_noise_mps > 0.0:
-                phi = math.exp(-h / c.noise_tau_s)
-                self._noise = phi * self._noise + c.speed_noise_mps * math.sqrt(
-                    1.0 - phi * phi
-                ) * float(self._rng.standard_normal())
-            speed = max(0.0, planned + self._noise) if planned > 0.0 else 0.0
+            self.t_s += h
+            planned = self.planned_speed(self.t_s)
+            speed = max(0.0, planned + self._noise_at(self.t_s)) if planned > 0.0 else 0.0
             self.lane_path_m += 0.5 * (self.speed_mps + speed) * h
             self.speed_mps = speed
-            self.t_s += h
+
+    def _noise_at(self, t_s: float) -> float:
+        """The speed noise at ``t_s`` (≥ the last time asked), between its grid points."""
+        while t_s >= (self._noise_k + 1) * _NOISE_STEP_S:
+            self._noise_k += 1
+            after = self._noise_pair[1]
+            self._noise_pair = (after, self._next_noise(after))
+        w = t_s / _NOISE_STEP_S - self._noise_k
+        return (1.0 - w) * self._noise_pair[0] + w * self._noise_pair[1]
+
+    def _next_noise(self, noise: float) -> float:
+        """One 50 ms step of the Ornstein–Uhlenbeck process from ``noise``."""
+        c = self.config
+        if c.speed_noise_mps <= 0.0:
+            return 0.0
+        phi = math.exp(-_NOISE_STEP_S / c.noise_tau_s)
+        kick = c.speed_noise_mps * math.sqrt(1.0 - phi * phi) * float(self._rng.standard_normal())
+        return phi * noise + kick

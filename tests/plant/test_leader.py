@@ -33,6 +33,30 @@ def test_speed_noise_varies_the_speed_but_never_reverses():
     assert moving.std() > 0.1
 
 
+def test_one_seed_is_one_driver_whatever_the_robot_ticks():
+    """The noise lies on the leader's own grid: a run ticking at 0.2 s, one at 20 ms and
+    one switching between them (a tracker meeting joints) see the same driver."""
+    config = LeaderConfig(speed_noise_mps=0.05, noise_tau_s=3.0)
+    rng = np.random.default_rng(5)
+    mixed_dt = [0.2 if rng.random() < 0.7 else 0.02 for _ in range(4000)]
+    runs = []
+    for pattern in ([0.2] * 600, [0.02] * 6000, mixed_dt):
+        leader, t, seen = LeaderVehicle(config, np.random.default_rng(3), 0.0), 0.0, {}
+        for dt in pattern:
+            leader.advance(dt)
+            t += dt
+            seen[round(t / 0.02)] = (leader.speed_mps, leader.lane_path_m)
+        runs.append(seen)
+    common = sorted(set.intersection(*(set(run) for run in runs)) & set(range(250, 3001)))
+    assert len(common) > 20
+    for k in common:
+        speeds = [run[k][0] for run in runs]
+        paths = [run[k][1] for run in runs]
+        assert max(speeds) - min(speeds) < 1e-9
+        assert max(paths) - min(paths) < 1e-3  # the trapezoid's sub-steps differ, not the noise
+    assert np.std([runs[0][k][0] for k in common]) > 0.0
+
+
 def test_scripted_profile_interpolates_the_csv(tmp_path):
     path = tmp_path / "profile.csv"
     path.write_text("t_s,speed_mps\n0,0\n10,1.0\n20,1.0\n30,0\n")
