@@ -112,10 +112,13 @@ class SupervisorConfig:
     post, and its joint is crossed all the same."""
     post_miss_margin_m: float = 0.15
     """Travel past where the next post signal was due before it counts as missed."""
-    mid_panel_fraction: float = 0.75
-    """A post more than (1 − this) of a panel from the splice phase is a mid-panel post
-    (reinforced stretches put posts every 2 m, splices stay 4 m apart): it is counted and
-    tracking goes on without a crossing (see ``joint_watch``)."""
+    mid_panel_fraction: float = 0.9
+    """A post more than (1 − this) of a panel (0.4 m) from the splice phase is not at a
+    splice: a reinforced stretch's mid-panel post (posts every 2 m, splices stay 4 m
+    apart) or a false echo. It is counted and tracking goes on without a crossing (see
+    ``joint_watch``). Splice posts come back within 0.3 m of the phase (odometry drift
+    between felt steps, ``demo`` and ``highway-20km``); at 1 m a false echo 1 m short of a
+    splice started a crossing there, and the real joint then took a second one at once."""
     stall_detect_s: float = 0.5
     stall_speed_gap_mps: float = 0.2
     """Set-point minus wheel speed above this for ``stall_detect_s``: a stall."""

@@ -7,6 +7,10 @@ approach distance ahead (:meth:`~sim_robot.control.mrac.MracConfig.approach_dist
 enough to settle at the joint speed); until then tracking keeps the speed. Crawling the
 whole lead at the joint speed cost about 1 s per joint, during which the leader drives on
 and the tracker has no authority. ``"at_post"`` starts at the signal, as Fig. 8 draws it.
+Tracking ticks every 0.2 s, and a start checked only then would come up to a tick's travel
+early (at 0.9 m/s 0.18 m, 0.6 s more at the joint speed); so once the approach point is
+within a tracking tick's reach the watch asks for the crossing's fine tick
+(:attr:`approach_imminent`) and the start comes within a fine tick of it.
 
 ``post_missed``: a panel length of travel past where the next signal was due without one
 (a missed echo, or a missing post, still has its splice). ``stalled``: the wheels lag the
@@ -46,6 +50,9 @@ class JointWatch:
         self.joint_ahead_m: float | None = None
         """With the cause just returned: how far ahead of the front axle the joint is
         expected (None: at the post lead, or unknown)."""
+        self.approach_imminent = False
+        """After :meth:`cause`: a signalled joint's approach is due within one tracking
+        tick, so the stack should tick at the crossing period until it starts."""
 
     @property
     def next_joint_m(self) -> float | None:
@@ -77,14 +84,18 @@ class JointWatch:
         if not sup.cross_at_posts:
             return None
         self._crossing_post_odo, self.joint_ahead_m = None, None
+        self.approach_imminent = False
         if splice:
             self._due = (m.odometry_m, m.odometry_m + self.config.mrac.post_lead_m)
         if self._due is not None and self._due[1] < m.odometry_m - self.config.mrac.wheelbase_m:
             self._due = None  # both axles are past it: the crossing it came during crossed it
-        if self._due is not None and self._approach_due(m, last_cmd_mps):
-            (self._crossing_post_odo, joint), self._due = self._due, None
-            self.joint_ahead_m = joint - m.odometry_m
-            return "post_detected"
+        if self._due is not None:
+            slack = self._approach_slack_m(m, last_cmd_mps)
+            if slack <= self._reach_m(m, last_cmd_mps, sup.crossing_period_s):
+                (self._crossing_post_odo, joint), self._due = self._due, None
+                self.joint_ahead_m = joint - m.odometry_m
+                return "post_detected"
+            self.approach_imminent = slack <= self._reach_m(m, last_cmd_mps, self.config.mpc.dt)
         if self._last_post_odo is None:
             self._last_post_odo = m.odometry_m
         if m.odometry_m - self._last_post_odo > sup.panel_length_m + sup.post_miss_margin_m:
@@ -101,12 +112,15 @@ class JointWatch:
             return "stalled"
         return None
 
-    def _approach_due(self, m: Measurements, last_cmd_mps: float) -> bool:
-        """Whether the signalled joint is within the approach distance, or would be before
-        the next tracking tick (at the faster of the wheel speed and the set-point)."""
+    def _approach_slack_m(self, m: Measurements, last_cmd_mps: float) -> float:
+        """How far the robot is from where the signalled joint's approach must start."""
         v = max(m.wheel_speed_mps, last_cmd_mps, 0.0)
-        ahead = self._due[1] - m.odometry_m - v * self.config.mpc.dt
-        return ahead <= self.approach_distance_m(v)
+        return self._due[1] - m.odometry_m - self.approach_distance_m(v)
+
+    @staticmethod
+    def _reach_m(m: Measurements, last_cmd_mps: float, period_s: float) -> float:
+        """Travel before a tick ``period_s`` away, at the faster of wheel and set-point."""
+        return max(m.wheel_speed_mps, last_cmd_mps, 0.0) * period_s
 
     def note_post(self, odometry_m: float) -> None:
         """A post signal outside tracking (e.g. during a crossing) still re-anchors, and a

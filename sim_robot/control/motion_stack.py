@@ -179,8 +179,9 @@ class MotionStack:
 
     @property
     def period_s(self) -> float:
-        """The tick the runtime should use now: Δt while tracking, finer otherwise."""
-        if self.mode is Mode.TRACKING:
+        """The tick the runtime should use now: Δt while tracking, finer otherwise (and
+        while a crossing's approach is due within Δt, so that it starts on time)."""
+        if self.mode is Mode.TRACKING and not self.joint_watch.approach_imminent:
             return self.tracking.dt
         if self.mode in (Mode.IDLE, Mode.ESTOP, Mode.FAULT) and self._cmd.brake:
             return self.tracking.dt

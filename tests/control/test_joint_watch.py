@@ -26,21 +26,26 @@ def test_at_post_the_signal_starts_a_crossing_with_the_joint_a_detector_lead_ahe
 
 
 def test_just_in_time_the_crossing_starts_the_approach_distance_before_the_joint():
+    """Ticking as the watch asks (Δt, then the crossing's fine tick once the approach is
+    due within Δt), the start comes within a fine tick's travel of the last moment."""
     cfg = ControlConfig()
-    w, lead, v, dt = JointWatch(cfg), cfg.mrac.post_lead_m, 0.5, cfg.mpc.dt
+    w, lead, v = JointWatch(cfg), cfg.mrac.post_lead_m, 0.5
+    coarse, fine = cfg.mpc.dt, cfg.supervisor.crossing_period_s
     need = cfg.mrac.approach_distance_m(v)
     assert 0.0 < need < lead
-    assert w.cause(_sample(0.0, post=True, wheel=v), v, dt) is None  # tracking goes on
+    assert w.cause(_sample(0.0, post=True, wheel=v), v, coarse) is None  # tracking goes on
     assert w.next_joint_m == lead  # the MPC's forecast sees the joint signalled
-    odo, cause = 0.0, None
+    odo, cause, periods = 0.0, None, []
     while cause is None:
-        odo += v * dt / 4
-        cause = w.cause(_sample(odo, wheel=v), v, dt)
+        periods.append(fine if w.approach_imminent else coarse)
+        odo += v * periods[-1]
+        cause = w.cause(_sample(odo, wheel=v), v, periods[-1])
         assert odo < lead, "the joint was reached without a crossing"
     assert cause == "post_detected"
-    # started within one tick's travel before the last moment the approach allows
-    assert need <= w.joint_ahead_m <= need + v * dt + 1e-9
-    assert w.joint_ahead_m == lead - odo
+    assert coarse in periods and fine in periods  # it asked for the fine tick, and only then
+    assert periods == sorted(periods, reverse=True)
+    assert need <= w.joint_ahead_m <= need + v * fine + 1e-9
+    assert w.joint_ahead_m == pytest.approx(lead - odo)
     w.crossing_started()
     assert w.next_joint_m == lead + cfg.supervisor.panel_length_m  # the next splice
 
@@ -107,16 +112,27 @@ def _anchored_at(odometry_m: float) -> JointWatch:
 
 
 def test_a_splice_signalled_during_a_crossing_is_crossed_after_it():
-    """A false echo 0.7 m short of a splice starts a crossing; the splice's own signal
-    comes during it. Once tracking resumes, that joint is still approached."""
+    """A false echo 0.3 m short of a splice (too close to the splice phase to be told from
+    it) starts a crossing; the splice's own signal comes during it. Once tracking resumes,
+    that joint is still approached."""
     w = _anchored_at(6.0)
-    assert w.cause(_sample(9.3, post=True), 0.5, 0.2) == "post_detected"  # the false echo
+    assert w.cause(_sample(9.7, post=True), 0.5, 0.2) == "post_detected"  # the false echo
     w.crossing_started()
     w.note_post(10.0)  # the real splice post, seen while crossing the phantom joint
     w.crossing_done("no_jump")
     assert w.next_joint_m == pytest.approx(10.6)
     assert w.cause(_sample(10.3), 0.5, 0.2) == "post_detected"
     assert w.joint_ahead_m == pytest.approx(0.3)
+
+
+def test_once_the_splice_phase_is_known_an_echo_well_off_it_starts_nothing():
+    """Splice posts come back within 0.3 m of the phase (odometry drift between felt
+    steps); a false echo 0.7 m short of a splice is counted as a mid-panel post, so it
+    neither starts an early crossing nor makes the real joint a second one."""
+    w = _anchored_at(6.0)
+    assert w.cause(_sample(9.3, post=True), 0.5, 0.2) is None
+    assert w.mid_panel_posts == 1
+    assert w.next_joint_m == pytest.approx(6.0 + 4.0 + 0.6)  # still the real splice
 
 
 def test_a_post_during_a_crossing_announces_nothing_before_the_splice_phase_is_known():

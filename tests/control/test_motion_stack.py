@@ -1,6 +1,7 @@
 """The motion stack on a small stand-in plant: bounds, fallbacks, modes, events."""
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -155,6 +156,23 @@ def test_posts_start_a_crossing_and_joints_are_crossed():
     assert s.posts_detected >= 10
     assert p.joints_passed >= s.posts_detected - 1
     assert not p.stalled
+
+
+def test_tracking_ticks_finely_just_before_a_crossing_starts():
+    """Once a joint's approach is due within a tracking tick the stack asks for the fine
+    tick, and every such run of fine tracking ticks ends in a crossing."""
+    stack, p = _started(config=ControlConfig(), post_spacing_m=4.0)
+    fine = stack.config.supervisor.crossing_period_s
+    log = []
+    run_stack(stack, p, 60.0, lambda s, _p, _c: log.append((s.mode.value, s.period_s)))
+    tracking = [period for mode, period in log if mode == "tracking"]
+    assert fine in tracking and stack.tracking.dt in tracking
+    after_fine = [
+        nxt
+        for (mode, period), (nxt, _) in itertools.pairwise(log)
+        if mode == "tracking" and period == fine and nxt != "tracking"
+    ]
+    assert after_fine and set(after_fine) == {"obstacle_crossing"}
 
 
 def test_inspection_stop_takes_a_coating_reading_at_standstill():
