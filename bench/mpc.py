@@ -2,7 +2,7 @@
 
 One receding-horizon problem, N = 300, Δt = 0.2 s: Q (x − x_p)² + R (d − u)² +
 T (u_k − u_{k−1})² + W s² with x_{k+1} = x_k + Δt (d_k − u_k), 0 ≤ u ≤ 0.95, the soft band
-x − s ≤ x_p + 0.05 (following x₀ beyond 0.1 m of excess). The inputs of each step
+x − s ≤ x_p (following x₀ beyond 0.1 m of excess). The inputs of each step
 (x₀, d, u_prev) come from a closed loop on the integrator plant with the paper's periodic
 leader, the same sequence for all three. A second run of ours adds predicted joint
 crossings (β = 0 on the horizon steps inside one, the window moving every step), which
@@ -45,8 +45,8 @@ subtraction a step): seven runs gave a median of 0.147–0.207 ms, p99 0.79–1.
 the code before it (main at 2207297) gave the same medians (0.147 against 0.149 ms) and
 p99s of 0.79–0.94 against 0.79 ms. Single runs miss the p99 and CVXPY goals under load."""
 
-_N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.05, 0.1
-_W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=300.0)
+_N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.0, 0.1
+_W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=1000.0)
 _CROSS_EVERY, _CROSS_STEPS, _CROSS_SPEED = 40, 15, 0.37
 """A 3 s joint crossing every 8 s at its own mean speed (the demo's splices, roughly)."""
 _DO_MPC_STEPS = slice(150, 190)

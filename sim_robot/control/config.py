@@ -35,9 +35,14 @@ class MpcConfig:
     Q: float = 1.0
     R: float = 10.0
     T: float = 1000.0
-    W: float = 300.0
-    """Price of exceeding the upper band x_p + band (per m² and per m, see ltv_mpc)."""
-    band_m: float = 0.05
+    W: float = 1000.0
+    """Price of exceeding the upper band x_p + band (per m², see ltv_mpc): as the input
+    increment's T, so that a plan running past the band pays for it as for a jerk."""
+    band_m: float = 0.0
+    """Where the band lies above the target. At the target itself: the overshoot is the
+    excess of x over x_p, and the quadratic error cost alone lets a smooth plan cut the
+    corner of every leader stop above it (0.05 m, W = 300: `paper` overshoot 0.35 %,
+    `demo` without joints 0.73 %; here 0.14 % and 0.48 %, steady-state error +0.03 m)."""
     band_relax_m: float = 0.1
     """Beyond this much excess of the present x over the band, the band follows x (a leader
     out of reach): keeps the slacks small, which keeps ADMM fast."""
@@ -87,7 +92,7 @@ class MpcConfig:
     speeds; the `demo` run's means are 2.4 s and 0.81 m)."""
     crossing_learning_rate: float = 0.2
     """Weight of each completed crossing in the learnt duration and travel."""
-    crossing_margin_m: float = 0.25
+    crossing_margin_m: float = 0.2
     """How far below the band a predicted crossing and its hand-back are planned (see
     ``control/crossing_forecast``): it trades steady-state error for overshoot at the
     joints (docs/paper-reproduction.md has the measured trade-off)."""
