@@ -22,7 +22,11 @@ Reinforced stretches put a post every 2 m, but the splices stay one panel apart.
 cannot tell which is which, but a crossing that met its step can: the post that started it
 stands at a splice. Later posts are placed by odometry against that anchor, modulo the panel
 length; one nearer the middle of a panel than ``mid_panel_fraction`` allows is counted and
-not crossed, so the robot slows for the joints only. Until a step is felt (a road of 0 mm
+not crossed, so the robot slows for the joints only. Odometry drifts (wheel slip on grades:
+0.35 % was seen), so every post taken for a splice pulls the anchor half-way to itself: the
+phase follows the splices even where no step is felt for hundreds of metres, instead of
+drifting until the real splice posts fall outside the tolerance and the crossings happen
+beside the joints. Until a step is felt (a road of 0 mm
 splices, a session's first posts) every post is taken for a splice, as in Fig. 8.
 """
 
@@ -32,6 +36,10 @@ from sim_robot.control.config import ControlConfig
 from sim_robot.control.interfaces import Measurements
 
 __all__ = ["JointWatch"]
+
+_PHASE_GAIN = 0.5
+"""How far each post taken for a splice pulls the splice phase towards itself: half-way, so
+a false echo just inside the tolerance moves it by at most half the tolerance."""
 
 
 class JointWatch:
@@ -78,7 +86,7 @@ class JointWatch:
         sup = self.config.supervisor
         splice = m.post_detected and self._at_splice(m.odometry_m)
         if splice:
-            self._last_post_odo, self._splice_seen = m.odometry_m, True
+            self._splice_post(m.odometry_m)
         elif m.post_detected:
             self.mid_panel_posts += 1
         if not sup.cross_at_posts:
@@ -130,7 +138,7 @@ class JointWatch:
         unannounced step and stalled). Before the phase is known every post counts as a
         splice, and a reinforced stretch's mid-panel posts would each add a crossing."""
         if self._at_splice(odometry_m):
-            self._last_post_odo, self._splice_seen = odometry_m, True
+            self._splice_post(odometry_m)
             if self._splice_anchor_odo is not None and self.config.supervisor.cross_at_posts:
                 self._due = (odometry_m, odometry_m + self.config.mrac.post_lead_m)
 
@@ -139,11 +147,25 @@ class JointWatch:
         signalled, if any, with it."""
         self._due = None
 
-    def crossing_done(self, outcome: str) -> None:
-        """A crossing that met its step (``crossed``) anchors the splice phase at its post."""
-        if outcome == "crossed" and self._crossing_post_odo is not None:
+    def crossing_done(self, outcome: str, step_odometry_m: float | None = None) -> None:
+        """A crossing that met its step (``crossed``) anchors the splice phase: at the step
+        itself when its position is given (where the front axle felt it), else at the post
+        that started the crossing. The step is the better anchor: a stall against it spins
+        the wheels, and the odometry runs on while the robot stands (a phase 1.7 m off after
+        one on ``highway-20km``); the step is felt after that, in the odometry as it is."""
+        if outcome == "crossed" and step_odometry_m is not None:
+            self._splice_anchor_odo = step_odometry_m - self.config.mrac.post_lead_m
+        elif outcome == "crossed" and self._crossing_post_odo is not None:
             self._splice_anchor_odo = self._crossing_post_odo
         self._crossing_post_odo = None
+
+    def _splice_post(self, odometry_m: float) -> None:
+        """A post taken for a splice: the last one seen, and the phase pulled towards it."""
+        self._last_post_odo, self._splice_seen = odometry_m, True
+        if self._splice_anchor_odo is not None:
+            panel = self.config.supervisor.panel_length_m
+            off = (odometry_m - self._splice_anchor_odo + 0.5 * panel) % panel - 0.5 * panel
+            self._splice_anchor_odo += _PHASE_GAIN * off
 
     def _at_splice(self, odometry_m: float) -> bool:
         """Whether a post here stands at a splice, not mid-panel (see ``mid_panel_fraction``)."""

@@ -394,7 +394,8 @@ class MotionStack:
             self.joints_crossed += 1
         if self.crossing.failures == 0:
             self.crossing_forecast.learn(self._t - t0, m.odometry_m - odo0)
-        self.joint_watch.crossing_done(outcome)
+        felt = self.crossing.jump_odometry_m if outcome == "crossed" else None
+        self.joint_watch.crossing_done(outcome, felt)
         n = self.config.supervisor.inspect_every_n_posts
         inspect = n > 0 and self.posts_detected % n == 0
         self._transition("crossed_inspect" if inspect else "crossed", outcome)

@@ -155,3 +155,35 @@ def test_a_joint_announced_during_a_crossing_that_crossed_it_is_not_crossed_agai
     w.crossing_done("crossed")
     # tracking resumes with both axles past 10.7 (the wheelbase is 0.3 m)
     assert w.cause(_sample(11.1), 0.5, 0.2) is None
+
+
+def test_the_splice_phase_follows_the_splice_posts_through_odometry_drift():
+    """0.35 % wheel slip (the odometry reads 4.014 m a panel) with no step felt for 200
+    panels of a reinforced stretch: every splice post is still taken for one and every
+    mid-panel post is not. A fixed anchor would be 0.4 m off after 29 panels."""
+    w, panel = _anchored_at(0.0), 4.0 * 1.0035
+    splices = mids = 0
+    for k in range(1, 201):
+        for odo, is_splice in ((k * panel - panel / 2, False), (k * panel, True)):
+            w.crossing_done("no_jump")  # whatever the last crossing did, no step was felt
+            cause = w.cause(_sample(odo, post=True), 0.5, 0.2)
+            if is_splice:
+                splices += cause == "post_detected"
+                w.crossing_started()
+            else:
+                mids += cause is None
+    assert splices == 200 and mids == 200
+    assert w.mid_panel_posts == 200
+
+
+def test_a_felt_step_anchors_the_phase_where_it_was_felt_not_at_its_post():
+    """A stall spins the wheels on the step: the odometry runs 1.7 m on while the robot
+    stands, and the step is then felt at 11.7 + 0.6 instead of 10.0 + 0.6. The phase is
+    taken from the step, so the next splice post (one panel on, in the odometry as it now
+    is) is a splice and one panel on from the old post is not."""
+    w = JointWatch(AT_POST)
+    assert w.cause(_sample(10.0, post=True), 0.5, 0.2) == "post_detected"
+    w.crossing_started()
+    w.crossing_done("crossed", step_odometry_m=12.3)
+    assert w.cause(_sample(14.0, post=True), 0.5, 0.2) is None  # 1.7 m off the phase now
+    assert w.cause(_sample(15.7, post=True), 0.5, 0.2) == "post_detected"
