@@ -30,7 +30,10 @@ baseline is the same hour with crossings started at the post signal, as before, 
 in the same run: `speedup_vs_at_post` is its wall time over ours. The hour runs without
 the leader's plan, so the plan's use in the observer and the crossing margin (both added
 on 2026-12-13, plan only) are not in it; a crossing without a jump re-accelerating to the
-end speed (the same day) is."""
+end speed (the same day) is. Later that day (the fifth session) tracking ticks at 20 ms
+once a joint's approach is due within a tick (a few more ticks before each crossing), the
+band lies at x_p with W = 1000 and the splice phase follows the posts; figures from then
+on include all three."""
 
 SIM_S = 3600.0
 

@@ -43,7 +43,14 @@ Later on 2026-12-13 the solve took the band's margin over predicted crossings (o
 subtraction a step): seven runs gave a median of 0.147–0.207 ms, p99 0.79–1.58 ms,
 13.6–19.8× against CVXPY, 142–156× against do-mpc; two of them interleaved with two on
 the code before it (main at 2207297) gave the same medians (0.147 against 0.149 ms) and
-p99s of 0.79–0.94 against 0.79 ms. Single runs miss the p99 and CVXPY goals under load."""
+p99s of 0.79–0.94 against 0.79 ms. Single runs miss the p99 and CVXPY goals under load.
+Later on 2026-12-13 (the fifth session) the shipped band moved to x_p with W = 1000 and
+this QP with it (it was x_p + 0.05 m, W = 300): five runs before the recorded one gave a
+median of 0.149–0.208 ms, p99 0.80–0.97 ms, 12.2–15.7× against CVXPY and 148–227× against
+do-mpc, 7.6 iterations a step on average; with β changing every step 0.76–1.01 ms and 42
+iterations (34 under the old band). The CVXPY ratio straddles its 15× goal (three of the
+five runs below it): OSQP's own solve is three quarters of our step (cProfile), the rest
+our Python; checking termination every 1, 2 or 3 iterations instead of 5 did not help."""
 
 _N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.0, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=1000.0)
