@@ -19,8 +19,9 @@ spins, the body stands) — the robot is against a step it was not told about, a
 crossing starts with a back-off.
 
 Reinforced stretches put a post every 2 m, but the splices stay one panel apart. Posts alone
-cannot tell which is which, but a crossing that met its step can: the post that started it
-stands at a splice. Later posts are placed by odometry against that anchor, modulo the panel
+cannot tell which is which, but a crossing that met its step can: the step is a splice, and
+the anchor is put one post lead before where it was felt. Later posts are placed by odometry
+against that anchor, modulo the panel
 length; one nearer the middle of a panel than ``mid_panel_fraction`` allows is counted and
 not crossed, so the robot slows for the joints only. Odometry drifts (wheel slip on grades:
 0.35 % was seen), so every post taken for a splice pulls the anchor half-way to itself: the
