@@ -99,12 +99,16 @@ class JointWatch:
         if self._due is not None and self._due[1] < m.odometry_m - self.config.mrac.wheelbase_m:
             self._due = None  # both axles are past it: the crossing it came during crossed it
         if self._due is not None:
-            slack = self._approach_slack_m(m, last_cmd_mps)
-            if slack <= self._reach_m(m, last_cmd_mps, sup.crossing_period_s):
+            # the slack to where the approach must start, against the travel before the next
+            # fine tick (start now) or the next tracking tick (tick finely until then), at the
+            # faster of the wheel speed and the set-point
+            v = max(m.wheel_speed_mps, last_cmd_mps, 0.0)
+            slack = self._due[1] - m.odometry_m - self.approach_distance_m(v)
+            if slack <= v * sup.crossing_period_s:
                 (self._crossing_post_odo, joint), self._due = self._due, None
                 self.joint_ahead_m = joint - m.odometry_m
                 return "post_detected"
-            self.approach_imminent = slack <= self._reach_m(m, last_cmd_mps, self.config.mpc.dt)
+            self.approach_imminent = slack <= v * self.config.mpc.dt
         if self._last_post_odo is None:
             self._last_post_odo = m.odometry_m
         if m.odometry_m - self._last_post_odo > sup.panel_length_m + sup.post_miss_margin_m:
@@ -120,16 +124,6 @@ class JointWatch:
             self._pushing_s = 0.0
             return "stalled"
         return None
-
-    def _approach_slack_m(self, m: Measurements, last_cmd_mps: float) -> float:
-        """How far the robot is from where the signalled joint's approach must start."""
-        v = max(m.wheel_speed_mps, last_cmd_mps, 0.0)
-        return self._due[1] - m.odometry_m - self.approach_distance_m(v)
-
-    @staticmethod
-    def _reach_m(m: Measurements, last_cmd_mps: float, period_s: float) -> float:
-        """Travel before a tick ``period_s`` away, at the faster of wheel and set-point."""
-        return max(m.wheel_speed_mps, last_cmd_mps, 0.0) * period_s
 
     def note_post(self, odometry_m: float) -> None:
         """A post signal outside tracking (e.g. during a crossing) still re-anchors, and a
