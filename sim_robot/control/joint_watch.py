@@ -50,8 +50,6 @@ class JointWatch:
         self._pushing_s = 0.0
         self._splice_anchor_odo: float | None = None
         """Odometry of a post where a crossing met its step: a known splice."""
-        self._crossing_post_odo: float | None = None
-        """Odometry of the post that started the crossing under way, if a post did."""
         self.mid_panel_posts = 0
         self._splice_seen = False
         self._due: tuple[float, float] | None = None
@@ -92,7 +90,7 @@ class JointWatch:
             self.mid_panel_posts += 1
         if not sup.cross_at_posts:
             return None
-        self._crossing_post_odo, self.joint_ahead_m = None, None
+        self.joint_ahead_m = None
         self.approach_imminent = False
         if splice:
             self._due = (m.odometry_m, m.odometry_m + self.config.mrac.post_lead_m)
@@ -105,7 +103,7 @@ class JointWatch:
             v = max(m.wheel_speed_mps, last_cmd_mps, 0.0)
             slack = self._due[1] - m.odometry_m - self.approach_distance_m(v)
             if slack <= v * sup.crossing_period_s:
-                (self._crossing_post_odo, joint), self._due = self._due, None
+                (_, joint), self._due = self._due, None
                 self.joint_ahead_m = joint - m.odometry_m
                 return "post_detected"
             self.approach_imminent = slack <= v * self.config.mpc.dt
@@ -143,16 +141,13 @@ class JointWatch:
         self._due = None
 
     def crossing_done(self, outcome: str, step_odometry_m: float | None = None) -> None:
-        """A crossing that met its step (``crossed``) anchors the splice phase: at the step
-        itself when its position is given (where the front axle felt it), else at the post
-        that started the crossing. The step is the better anchor: a stall against it spins
-        the wheels, and the odometry runs on while the robot stands (a phase 1.7 m off after
-        one on ``highway-20km``); the step is felt after that, in the odometry as it is."""
+        """A crossing that met its step (``crossed``, with ``step_odometry_m`` where the
+        front axle felt it) anchors the splice phase one post lead before the step. Not at
+        the post that started it: a stall against the step spins the wheels, and the
+        odometry runs on while the robot stands (a phase 1.7 m off after one on
+        ``highway-20km``); the step is felt after that, in the odometry as it is."""
         if outcome == "crossed" and step_odometry_m is not None:
             self._splice_anchor_odo = step_odometry_m - self.config.mrac.post_lead_m
-        elif outcome == "crossed" and self._crossing_post_odo is not None:
-            self._splice_anchor_odo = self._crossing_post_odo
-        self._crossing_post_odo = None
 
     def _splice_post(self, odometry_m: float) -> None:
         """A post taken for a splice: the last one seen, and the phase pulled towards it."""

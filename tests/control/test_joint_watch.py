@@ -103,11 +103,11 @@ def test_no_splice_is_forecast_while_crossing_is_off():
 
 def _anchored_at(odometry_m: float) -> JointWatch:
     """A watch whose splice phase is known: a crossing at the post at ``odometry_m`` met
-    its step."""
+    its step, one post lead ahead."""
     w = JointWatch(AT_POST)
     assert w.cause(_sample(odometry_m, post=True), 0.5, 0.2) == "post_detected"
     w.crossing_started()
-    w.crossing_done("crossed")
+    w.crossing_done("crossed", step_odometry_m=odometry_m + AT_POST.mrac.post_lead_m)
     return w
 
 
@@ -152,7 +152,7 @@ def test_a_joint_announced_during_a_crossing_that_crossed_it_is_not_crossed_agai
     w.cause(_sample(10.0, post=True), 0.5, 0.2)
     w.crossing_started()
     w.note_post(10.1)
-    w.crossing_done("crossed")
+    w.crossing_done("crossed", step_odometry_m=10.6)
     # tracking resumes with both axles past 10.7 (the wheelbase is 0.3 m)
     assert w.cause(_sample(11.1), 0.5, 0.2) is None
 
