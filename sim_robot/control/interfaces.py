@@ -49,6 +49,10 @@ class Measurements:
     """Signed curvature of the median guardrail at the robot (route survey), + left."""
     battery_soc: float
     """Battery state of charge, 0..1."""
+    post_odometry_m: float | None = None
+    """With ``post_detected``: the odometry the detector latched at the echo (the post's
+    place; the sample's own odometry is up to a tick's travel past it). None: no echo, or
+    a detector without a latch, and ``odometry_m`` stands in."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,10 +1,14 @@
 """When must a crossing start? Fig. 8's post signal, and the two backups the plant needs.
 
 ``post_detected``: the ultrasonic post signal, which comes the detector's lead
-(``mrac.post_lead_m``) before the splice. With ``supervisor.approach_start =
-"just_in_time"`` (the default) the crossing starts once the splice is only the MRAC's
-approach distance ahead (:meth:`~sim_robot.control.mrac.MracConfig.approach_distance_m`:
-enough to settle at the joint speed); until then tracking keeps the speed. Crawling the
+(``mrac.post_lead_m``) before the splice. The post is placed at the odometry the detector
+latched at the echo (``Measurements.post_odometry_m``), not at the sample's: a sample
+comes up to a tracking tick after the echo, and joints placed from the sample stood on
+average 0.05 m, at 0.9 m/s up to 0.13 m, short of where they were expected on ``demo``.
+With ``supervisor.approach_start = "just_in_time"`` (the default) the crossing starts
+once the splice is only the MRAC's approach distance ahead
+(:meth:`~sim_robot.control.mrac.MracConfig.approach_distance_m`: enough to settle at the
+joint speed); until then tracking keeps the speed. Crawling the
 whole lead at the joint speed cost about 1 s per joint, during which the leader drives on
 and the tracker has no authority. ``"at_post"`` starts at the signal, as Fig. 8 draws it.
 Tracking ticks every 0.2 s, and a start checked only then would come up to a tick's travel
@@ -36,11 +40,19 @@ from __future__ import annotations
 from sim_robot.control.config import ControlConfig
 from sim_robot.control.interfaces import Measurements
 
-__all__ = ["JointWatch"]
+__all__ = ["JointWatch", "post_odometry_m"]
 
 _PHASE_GAIN = 0.5
 """How far each post taken for a splice pulls the splice phase towards itself: half-way, so
 a false echo just inside the tolerance moves it by at most half the tolerance."""
+
+
+def post_odometry_m(m: Measurements) -> float | None:
+    """Where the post of this sample's echo stands, in odometry: the detector's latch, or
+    the sample's own odometry when it has none; None without an echo."""
+    if not m.post_detected:
+        return None
+    return m.odometry_m if m.post_odometry_m is None else m.post_odometry_m
 
 
 class JointWatch:
@@ -83,17 +95,18 @@ class JointWatch:
     def cause(self, m: Measurements, last_cmd_mps: float, dt: float) -> str | None:
         """Call every tracking tick; the reason to start a crossing now, or None."""
         sup = self.config.supervisor
-        splice = m.post_detected and self._at_splice(m.odometry_m)
+        post = post_odometry_m(m)
+        splice = post is not None and self._at_splice(post)
         if splice:
-            self._splice_post(m.odometry_m)
-        elif m.post_detected:
+            self._splice_post(post)
+        elif post is not None:
             self.mid_panel_posts += 1
         if not sup.cross_at_posts:
             return None
         self.joint_ahead_m = None
         self.approach_imminent = False
         if splice:
-            self._due = (m.odometry_m, m.odometry_m + self.config.mrac.post_lead_m)
+            self._due = (post, post + self.config.mrac.post_lead_m)
         if self._due is not None and self._due[1] < m.odometry_m - self.config.mrac.wheelbase_m:
             self._due = None  # both axles are past it: the crossing it came during crossed it
         if self._due is not None:

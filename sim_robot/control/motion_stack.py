@@ -23,7 +23,7 @@ from sim_robot.control.crossing_forecast import CrossingForecast, HorizonModel
 from sim_robot.control.events import ControlEvent
 from sim_robot.control.geometry import arc_length_ratio
 from sim_robot.control.interfaces import Measurements, MotionCommand
-from sim_robot.control.joint_watch import JointWatch
+from sim_robot.control.joint_watch import JointWatch, post_odometry_m
 from sim_robot.control.mrac import MracCrossing
 from sim_robot.control.observer import LeaderObserver
 from sim_robot.control.stack_status import RequestResult, StackStatus, invalid_field
@@ -207,8 +207,9 @@ class MotionStack:
             cause = self.joint_watch.cause(m, self._cmd.speed_mps, dt)
         else:
             cause = None
-            if m.post_detected:
-                self.joint_watch.note_post(m.odometry_m)
+            post = post_odometry_m(m)
+            if post is not None:
+                self.joint_watch.note_post(post)
         if cause is not None:
             self._enter_crossing(m, cause)
             mode = self.mode

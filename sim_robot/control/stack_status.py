@@ -69,4 +69,6 @@ def invalid_field(m: Measurements) -> str | None:
             return name
     if m.lateral_distance_m <= 0:
         return "lateral_distance_m"
+    if m.post_odometry_m is not None and not math.isfinite(m.post_odometry_m):
+        return "post_odometry_m"
     return None

@@ -52,5 +52,8 @@ class Odometry:
         c = self.config
         speed = wheel_speed_mps * (1.0 + c.scale_error)
         speed += c.speed_noise_mps * float(self._rng.standard_normal())
-        counts = math.floor(self.distance_m / self._count_m)
-        return speed, counts * self._count_m
+        return speed, self.counted(self.distance_m)
+
+    def counted(self, distance_m: float) -> float:
+        """``distance_m`` as the encoder reports it: whole counts."""
+        return math.floor(distance_m / self._count_m) * self._count_m

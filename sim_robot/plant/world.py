@@ -69,6 +69,7 @@ class SensorSample:
     lateral_distance_m: float
     curvature_1pm: float
     battery_soc: float
+    post_odometry_m: float | None = None
 
 
 class PlantWorld:
@@ -92,6 +93,8 @@ class PlantWorld:
         self.odometry = Odometry(s.odometry, streams[6], self.faults, config.robot.wheel_radius_m)
         self.gauges = InspectionGauges(s.gauges, streams[7], self.faults, self.route)
         self._post_flag = False
+        self._post_odometry_m: float | None = None
+        self._sensor_m: float | None = None
         self._wheel_travel_m = 0.0
 
     def step(
@@ -121,8 +124,9 @@ class PlantWorld:
         self.t_s = self.robot.t_s
         travel = self.robot.wheel_travel_m - self._wheel_travel_m
         self._wheel_travel_m = self.robot.wheel_travel_m
+        odometry_before_m = self.odometry.distance_m
         self.odometry.advance(travel)
-        self._scan_posts()
+        self._scan_posts(odometry_before_m)
         accel, pitch, roll = self._attitude()
         _a, pitch_m, roll_m = self.imu.measure(accel, pitch, roll)
         self.gauges.sample(
@@ -136,15 +140,28 @@ class PlantWorld:
             pitch_m,
         )
 
-    def _scan_posts(self) -> None:
+    def _scan_posts(self, odometry_before_m: float) -> None:
+        """Scan the stretch the sensor swept this step; an echo latches the odometry where
+        the sensor passed its post (the detector's interrupt reads the encoder count), so
+        a post is not placed up to a control tick's travel late."""
         front, _rear = self.robot.axle_positions()
         sensor_m = front + self.config.sensors.post_detector.lead_m
+        swept_from, self._sensor_m = self._sensor_m, sensor_m
         hits, false = self.post_detector.scan(sensor_m)
         for index in hits:
             self.gauges.post_detected(self.t_s, sensor_m, index)
         for _ in range(false):
             self.gauges.post_detected(self.t_s, sensor_m, None)
-        self._post_flag = self._post_flag or bool(hits) or false > 0
+        if not (hits or false):
+            return
+        self._post_flag = True
+        fraction = 1.0
+        if swept_from is not None and sensor_m != swept_from:
+            # a clutter echo has no post: it is latched half-way along the sweep
+            at = self.route.posts[hits[-1]].position_m if hits else 0.5 * (swept_from + sensor_m)
+            fraction = (at - swept_from) / (sensor_m - swept_from)
+        travel = self.odometry.distance_m - odometry_before_m
+        self._post_odometry_m = self.odometry.counted(odometry_before_m + fraction * travel)
 
     def _attitude(self) -> tuple[float, float, float]:
         s = self.robot.chainage_m
@@ -169,6 +186,7 @@ class PlantWorld:
         accel_m, pitch_m, roll_m = self.imu.measure(accel, pitch, roll)
         speed_m, distance_m = self.odometry.measure(robot.wheel_speed_mps)
         post, self._post_flag = self._post_flag, False
+        post_odometry_m, self._post_odometry_m = self._post_odometry_m if post else None, None
         return SensorSample(
             t_s=self.t_s,
             uwb_range_m=self.uwb.measure(self.t_s, self.true_range_m()),
@@ -184,6 +202,7 @@ class PlantWorld:
             lateral_distance_m=self.route.lateral_distance_m,
             curvature_1pm=self.route.curvature_at(robot.chainage_m),
             battery_soc=robot.battery_soc,
+            post_odometry_m=post_odometry_m,
         )
 
     def truth(self) -> Truth:

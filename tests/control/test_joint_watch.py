@@ -95,6 +95,22 @@ def test_the_next_joint_is_one_panel_past_the_last_splice_post_once_a_post_was_s
     assert w.next_joint_m == 18.6
 
 
+def test_a_post_is_placed_at_the_detectors_latch_not_at_the_sample():
+    """A sample 0.1 m past the echo (a tracking tick's travel at 0.5 m/s) still puts the
+    splice one detector lead past the post, and the next one a panel on from there."""
+    cfg = ControlConfig()
+    w, lead, panel = JointWatch(cfg), cfg.mrac.post_lead_m, cfg.supervisor.panel_length_m
+    v = 0.5
+    m = dataclasses.replace(_sample(10.1, post=True, wheel=v), post_odometry_m=10.0)
+    assert w.cause(m, v, 0.2) is None  # the approach is not due yet
+    assert w.next_joint_m == pytest.approx(10.0 + lead)
+    while (cause := w.cause(m, v, 0.02)) is None:
+        m = _sample(m.odometry_m + v * 0.02, wheel=v)
+    assert cause == "post_detected"
+    assert m.odometry_m + w.joint_ahead_m == pytest.approx(10.0 + lead)
+    assert w.next_joint_m == pytest.approx(10.0 + panel + lead)
+
+
 def test_no_splice_is_forecast_while_crossing_is_off():
     w = JointWatch(ControlConfig.from_mapping({"supervisor": {"cross_at_posts": False}}))
     w.cause(_sample(10.0, post=True), 0.5, 0.2)

@@ -45,6 +45,7 @@ measurements = st.builds(
     lateral_distance_m=st.floats(3.0, 60.0),
     curvature_1pm=st.floats(-0.01, 0.01),
     battery_soc=st.floats(0.0, 1.0),
+    post_odometry_m=st.one_of(st.none(), st.floats(-1e4, 1e5)),
 )
 
 
@@ -200,6 +201,15 @@ def test_non_finite_measurement_is_a_fault_naming_the_field():
     m = p.measure()
     stack.step(Measurements(**{**_fields(m), "wheel_speed_mps": math.nan}))
     assert stack.status.fault_cause == "invalid_measurement:wheel_speed_mps"
+
+
+def test_a_non_finite_post_latch_is_a_fault_and_none_is_not():
+    stack, p = _started()
+    m = Measurements(**{**_fields(p.measure()), "post_detected": True, "post_odometry_m": None})
+    stack.step(m)
+    assert stack.status.fault_cause is None
+    stack.step(Measurements(**{**_fields(m), "post_odometry_m": math.inf}))
+    assert stack.status.fault_cause == "invalid_measurement:post_odometry_m"
 
 
 def test_with_a_survey_the_range_is_inverted_along_the_surveyed_path():

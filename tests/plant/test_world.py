@@ -5,6 +5,7 @@ import math
 import pytest
 
 from sim_robot.plant import RouteConfig, SensorConfig
+from sim_robot.plant.post_detector import PostDetectorConfig
 from sim_robot.plant.route import Curve
 from sim_robot.plant.uwb import UwbConfig
 from tests.utils.plant_worlds import world
@@ -48,3 +49,28 @@ def test_step_rejects_a_non_positive_time_step_and_a_non_finite_speed():
         world().step(0.5, 0.0)
     with pytest.raises(ValueError, match=r"speed_mps = nan, must be finite"):
         world().step(float("nan"), 0.2)
+
+
+def test_a_post_echo_latches_the_odometry_where_the_sensor_passed_the_post():
+    """At 0.9 m/s and 0.2 s ticks the sample comes up to 0.18 m past the post; the latch
+    puts the post back where the sensor passed it (to the encoder count and the scale
+    error), so the joint behind it is placed where it stands."""
+    sensors = SensorConfig(post_detector=PostDetectorConfig(miss_probability=0.0, false_per_km=0))
+    w = world(sensors=sensors)
+    lead, gain = sensors.post_detector.lead_m, 1.0 + sensors.odometry.scale_error
+    echoes, late = 0, []
+    for _ in range(400):
+        w.step(0.9, 0.2)
+        s = w.sample()
+        if not s.post_detected:
+            assert s.post_odometry_m is None
+            continue
+        echoes += 1
+        sensor_m = w.robot.axle_positions()[0] + lead
+        post = w.route.nearest_post(sensor_m)
+        assert post.position_m <= sensor_m
+        past_m = (s.odometry_m - s.post_odometry_m) / gain
+        assert past_m == pytest.approx(sensor_m - post.position_m, abs=0.005)
+        late.append(sensor_m - post.position_m)
+    assert echoes >= 15
+    assert max(late) > 0.1  # the unlatched sample would have placed these posts 0.1 m late
