@@ -13,7 +13,10 @@ A crossing is a small sequence of phases, one control step each ``dt``:
                supervisor starts the approach just early enough to settle at the joint
                speed (:meth:`MracConfig.approach_distance_m`), not at the post signal, so
                the robot does not crawl the detector's whole lead at the joint speed.
-``hold``       after the jump the command is frozen for ``hold_steps`` (vibration).
+``hold``       after the jump the command is frozen for ``hold_steps`` (vibration), which
+               carries the rear axle over the step. A jump felt half a wheelbase or more
+               past the expected joint is the rear axle's (the front's jolt, on a small
+               step, went unfelt): that hold has already run, so it accelerates at once.
 ``accelerate`` the reference model goes to the end speed with the adaptive law at its
                *high* rate; once the reference has settled the attempt is judged: success
                when the measured speed ≥ ``success_ratio`` × end speed.
@@ -39,8 +42,11 @@ gain k it converges to θ = y_r (1/k − 1), so θ_max bounds the gains it can a
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
+
+import numpy as np
 
 __all__ = ["CrossingOutput", "MracConfig", "MracCrossing"]
 
@@ -60,12 +66,15 @@ class MracConfig:
     post_lead_m: float = 0.6
     """Where the splice stands ahead of the front axle at the post signal: the post
     detector looks this far ahead (the robot's build)."""
-    no_joint_margin_m: float = 0.1
+    no_joint_margin_m: float = 0.02
     """Without an acceleration jump, the crossing ends once the rear axle is this far past
-    where the joint was expected (expected joint + wheelbase + this)."""
-    approach_settle_s: float = 0.3
+    where the joint was expected (expected joint + wheelbase + this): the latched post
+    places a joint to ≈ 2 mm, so this is what equal crossing times with and without a
+    felt step leave (the forecast has one duration for both)."""
+    approach_settle_s: float = 0.08
     """Time at the joint speed, armed, before the front axle is due at the step; what the
-    just-in-time approach leaves for the speed loop's lag and the joint's position error."""
+    just-in-time approach leaves for the speed loop's lag and the joint's position error
+    (≈ 2 mm with the latched post; 0.3 s was needed when posts were placed at the tick)."""
     success_ratio: float = 0.6
     max_failures: int = 3
     tau_ref_s: float = 0.25
@@ -103,14 +112,12 @@ class MracConfig:
 
     def approach_distance_m(self, speed_mps: float) -> float:
         """Travel the approach needs from ``speed_mps`` to be armed at the joint speed for
-        ``approach_settle_s``: the reference model's way into the 10 % arming band, the
-        speed loop's lag behind it, then the settling time at the joint speed."""
-        v_j, gap = self.joint_speed_mps, abs(speed_mps - self.joint_speed_mps)
-        band = 0.1 * v_j
-        t_arm = self.tau_ref_s * math.log(gap / band) if gap > band else 0.0
-        ramp = (speed_mps - v_j) * self.tau_ref_s * (1.0 - math.exp(-t_arm / self.tau_ref_s))
-        lag = max(speed_mps - v_j, 0.0) * self.tau_plant_s
-        return max(v_j * t_arm + ramp + lag, 0.0) + v_j * self.approach_settle_s
+        ``approach_settle_s``: the way until both the reference and the speed loop are in
+        the jump detector's 10 % band (:func:`_arming_travel`), then the settling time at
+        the joint speed."""
+        speeds, travel = _arming_travel(self)
+        armed_m = float(np.interp(speed_mps, speeds, travel))
+        return armed_m + self.joint_speed_mps * self.approach_settle_s
 
     @property
     def A_model(self) -> float:
@@ -123,6 +130,37 @@ class MracConfig:
     @property
     def A_r(self) -> float:
         return self.plant_gain * (1.0 - self.A_x)
+
+
+_ARMING_GRID_MPS = 0.005
+"""Speed step of the arming-travel table (finer than one crossing step's travel matters)."""
+
+
+@functools.lru_cache(maxsize=16)
+def _arming_travel(config: MracConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Travel from each speed on a grid until the approach is armed, by the MRAC's own
+    models: the reference model and adaptive law against the adjustable system it assumes
+    for the speed loop (first order, ``tau_plant_s``, ``plant_gain``), until both the
+    reference and that loop's speed are within 10 % of the joint speed. Worked out once
+    per configuration. A closed form (the reference's decay plus a free first-order lag)
+    over-stated it by 0.11 m from 0.7 m/s and 0.19 m from 1 m/s (the adaptation pulls the
+    loop onto the reference sooner), i.e. up to 0.6 s more at the joint speed, and
+    under-stated it by 0.02 m just outside the band."""
+    v_j = config.joint_speed_mps
+    band = 0.1 * v_j
+    speeds = np.arange(0.0, config.v_max + _ARMING_GRID_MPS / 2, _ARMING_GRID_MPS)
+    travel = np.zeros_like(speeds)
+    for i, v0 in enumerate(speeds):
+        mrac, v, odo = MracCrossing(config), float(v0), 0.0
+        mrac.start(v, odo, joint_ahead_m=math.inf)
+        for _ in range(config.cycle_steps):
+            if abs(v - v_j) <= band and abs(mrac.reference_mps - v_j) <= band:
+                break
+            m = mrac.step(v, 0.0, odo, overcurrent=False).speed_mps
+            v = config.A_x * v + config.A_r * m
+            odo += v * config.dt
+        travel[i] = odo
+    return speeds, travel
 
 
 @dataclass(slots=True)
@@ -161,6 +199,7 @@ class MracCrossing:
         c = self.config
         self.failures = 0
         ahead = c.post_lead_m if joint_ahead_m is None else max(joint_ahead_m, 0.0)
+        self._rear_axle_from_m = ahead + 0.5 * c.wheelbase_m
         self._no_joint_after_m = ahead + c.wheelbase_m + c.no_joint_margin_m
         self._begin_approach(speed_mps, odometry_m)
         if stalled:
@@ -229,6 +268,11 @@ class MracCrossing:
         if self.phase == "approach" and jump:
             self.phase, self.k = "hold", 0
             self.jump_odometry_m = odo
+            if self.failures == 0 and odo - self.phase_odometry_m >= self._rear_axle_from_m:
+                # the front axle's jump went unfelt and this is the rear's: both axles are
+                # over, and the hold that carries the rear axle across is already run
+                self.k = c.hold_steps
+                self.jump_odometry_m = odo - c.wheelbase_m
             out.notes.append(("acceleration_jump", {"speed_mps": v, "accel_mps2": a}))
             return
         if self.phase == "approach" and self.k > c.cycle_steps:

@@ -63,6 +63,32 @@ def test_jump_holds_the_speed_for_the_set_steps_then_accelerates_to_the_end_spee
     assert plant.v >= c.success_ratio * c.end_speed_mps
 
 
+def test_a_jump_felt_by_the_rear_axle_skips_the_hold_the_front_axle_would_have_run():
+    """The front axle's jolt went unfelt (a small step): the jump comes a wheelbase past
+    the joint, both axles are over, and the crossing accelerates at once, not after
+    another hold; the step is booked where the front axle met it."""
+    c = MracConfig()
+    for rear in (False, True):
+        mrac, plant = MracCrossing(c), FirstOrderSpeed(1.0)
+        ahead = c.approach_distance_m(plant.v)
+        mrac.start(plant.v, plant.odo, joint_ahead_m=ahead)
+        at = ahead + (c.wheelbase_m if rear else 0.0)
+        accel, outs, felt = 0.0, [], None
+        for _ in range(2000):
+            jolt = felt is None and plant.odo >= at
+            out = mrac.step(plant.v, accel - (3.0 if jolt else 0.0), plant.odo, False)
+            felt = plant.odo if jolt else felt
+            outs.append(out)
+            if out.outcome is not None:
+                break
+            accel = plant.step(out.speed_mps)
+        jump = next(i for i, o in enumerate(outs) if o.notes)
+        holds = sum(o.phase == "hold" for o in outs[jump:])
+        assert outs[-1].outcome == "crossed"
+        assert holds == (1 if rear else c.hold_steps)
+        assert mrac.jump_odometry_m == pytest.approx(felt - (c.wheelbase_m if rear else 0.0))
+
+
 def test_a_stall_brakes_backs_off_retries_and_alarms_after_the_set_failures():
     """A step too high to climb: every attempt jolts, stalls, fails; then the alarm."""
     c = MracConfig(max_failures=2)
