@@ -285,6 +285,12 @@ class ControlConfig:
             )
         if self.mrac.end_speed_mps > self.mpc.v_max or self.mrac.joint_speed_mps > self.mpc.v_max:
             raise ControlConfigError("control.mrac.end_speed_mps: expected ≤ control.mpc.v_max")
+        if not math.isclose(self.supervisor.crossing_period_s, self.mrac.dt):
+            # the MRAC takes one step a crossing tick; its models and step counts assume dt
+            raise ControlConfigError(
+                f"control.supervisor.crossing_period_s: expected equal to control.mrac.dt "
+                f"({self.mrac.dt:g} s), got {self.supervisor.crossing_period_s:g}"
+            )
 
 
 def _section(name: str, kind: type, table: Mapping[str, Any]) -> Any:
