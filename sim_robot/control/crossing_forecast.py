@@ -15,6 +15,9 @@ crossing's own mean speed, which enters the disturbance as known motion
 (d − v_crossing). The MPC then closes the gap *before* a joint so that the crossing's
 loss brings the distance back to the target instead of past it.
 
+Before a post has placed the splices, the next crossing may come at any step; the band is
+then lowered everywhere by what a crossing would need (:meth:`CrossingForecast.unplaced`).
+
 How long a crossing takes and how far it carries the robot depend on the robot, the joint
 speeds and the steps; both are learnt from the crossings completed (an exponential
 average), starting from the config's prior.
@@ -98,6 +101,22 @@ class CrossingForecast:
         self.duration_s += a * (duration_s - self.duration_s)
         self.distance_m += a * (distance_m - self.distance_m)
         self.learnt += 1
+
+    def unplaced(self, leader_mps: np.ndarray) -> HorizonModel:
+        """Before any post has placed the splices (a session's first panel), a crossing may
+        start at any step, and the first one used to start unforeseen, as high as the
+        tracking happened to be. Every step keeps the input's authority, and the band lies
+        lower by the margin plus what one crossing loses against the leader's speed there
+        (``leader_mps``, per step): where the forecast would put a crossing's start. Same
+        buffer as :meth:`model`."""
+        m = self._model
+        m.beta.fill(-1.0)
+        m.known_motion_mps.fill(0.0)
+        np.subtract(leader_mps, self.speed_mps, out=m.band_margin_m)
+        np.maximum(m.band_margin_m, 0.0, out=m.band_margin_m)
+        m.band_margin_m *= self.duration_s
+        m.band_margin_m += self.margin_m
+        return m
 
     def model(
         self,

@@ -306,7 +306,7 @@ class MotionStack:
             self._next_plan_t = self._t + self.tracking.dt
             obs = self.observer
             d = self.tracking.forecast(self._t, max(obs.d_mps, 0.0), obs.d_rate_mps2, self._rho)
-            horizon = self._crossings_ahead(m)
+            horizon = self._crossings_ahead(m, d)
             step = self.tracking.step(self._t, obs.x_m, d, self._plan_u, self._alpha, horizon)
             self._last_step = step
             if step.fallback is not None:
@@ -323,14 +323,17 @@ class MotionStack:
             self._plan_u = step.speed_mps
         return MotionCommand(self._plan_u)
 
-    def _crossings_ahead(self, m: Measurements) -> HorizonModel | None:
-        """The predicted crossings on the MPC's horizon, when the MPC is to see them."""
-        joint = self.joint_watch.next_joint_m
-        if joint is None or not isinstance(self.tracking, MpcTracking):
+    def _crossings_ahead(self, m: Measurements, d: np.ndarray) -> HorizonModel | None:
+        """The predicted crossings on the MPC's horizon, when the MPC is to see them; before
+        a post has placed the splices, a crossing that may come at any step."""
+        if not self.config.supervisor.cross_at_posts or not isinstance(self.tracking, MpcTracking):
             return None
         wanted = self.config.mpc.crossing_preview
         if wanted == "off" or (wanted == "with_leader_plan" and self.tracking.preview is None):
             return None
+        joint = self.joint_watch.next_joint_m
+        if joint is None:
+            return self.crossing_forecast.unplaced(d)
         plan = self.tracking.planned_speeds(self._t, self._plan_u)
         return self.crossing_forecast.model(
             joint, m.odometry_m, plan, self.joint_watch.approach_distance_m

@@ -5,8 +5,10 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from sim_robot.control.config import ControlConfig
 from sim_robot.control.crossing_forecast import HAND_BACK_STEPS, CrossingForecast
 from sim_robot.control.mrac import MracConfig
+from sim_robot.control.tracking import MpcTracking
 
 N, DT, PANEL, LEAD = 150, 0.2, 4.0, 0.6
 
@@ -118,3 +120,29 @@ def test_the_band_margin_covers_each_crossing_and_its_hand_back_only():
     assert np.all(m.band_margin_m[lowered] == 0.2)
     assert np.all(m.band_margin_m[~lowered] == 0.0)
     assert np.all(_forecast().model(11.6, 10.0, np.full(N, 0.5), AT_POST).band_margin_m == 0.0)
+
+
+def test_before_the_splices_are_placed_the_band_is_lowered_by_one_crossings_loss_everywhere():
+    """The session's first crossing may start at any step: no window takes the input's
+    authority, and every step's band lies as low as a forecast crossing's start would."""
+    f = _forecast(margin_m=0.2)
+    leader = np.linspace(0.0, 0.6, N)
+    m = f.unplaced(leader)
+    assert np.all(m.beta == -1.0) and np.all(m.known_motion_mps == 0.0)
+    loss = np.maximum(leader - f.speed_mps, 0.0) * f.duration_s
+    assert m.band_margin_m == pytest.approx(0.2 + loss)
+    assert m.band_margin_m[0] == pytest.approx(0.2)  # a leader at rest opens no distance
+
+
+def test_a_plan_made_before_the_splices_are_placed_keeps_the_distance_a_crossing_below_the_band():
+    config = ControlConfig.from_mapping({"mpc": {"N": 60}})
+    f = _forecast(N=60, margin_m=0.2)
+    leader = np.full(60, 0.4)
+    plans = []
+    for horizon in (None, f.unplaced(leader)):
+        sol = MpcTracking(config).step(0.0, 25.0, leader, 0.4, 0.0, horizon).solution
+        assert sol.success, sol.status
+        plans.append(sol.x)
+    lowered = 0.2 + (0.4 - f.speed_mps) * f.duration_s
+    assert plans[0][20:].max() > 25.0 - 0.05  # left alone, the plan stays at the target
+    assert plans[1][20:].max() < 25.0 - lowered + 0.05  # a crossing's start, all along
