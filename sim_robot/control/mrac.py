@@ -142,10 +142,10 @@ def _arming_travel(config: MracConfig) -> tuple[np.ndarray, np.ndarray]:
     models: the reference model and adaptive law against the adjustable system it assumes
     for the speed loop (first order, ``tau_plant_s``, ``plant_gain``), until both the
     reference and that loop's speed are within 10 % of the joint speed. Worked out once
-    per configuration. A closed form (the reference's decay plus a free first-order lag)
-    over-stated it by 0.11 m from 0.7 m/s and 0.19 m from 1 m/s (the adaptation pulls the
-    loop onto the reference sooner), i.e. up to 0.6 s more at the joint speed, and
-    under-stated it by 0.02 m just outside the band."""
+    per configuration. A closed form (the reference's decay plus a free first-order lag,
+    which leaves out the adaptation) was off by −0.04 to +0.06 m; short by 0.024 m just
+    outside the band (from 0.25 or 0.35 m/s), which at an 0.08 s settle (0.024 m) put the
+    step before the arming."""
     v_j = config.joint_speed_mps
     band = 0.1 * v_j
     speeds = np.arange(0.0, config.v_max + _ARMING_GRID_MPS / 2, _ARMING_GRID_MPS)
