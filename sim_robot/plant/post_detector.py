@@ -9,13 +9,14 @@ with ``miss_probability``; echoes from clutter give false detections at
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from sim_robot.plant.faults import FaultInjector
 from sim_robot.plant.route import Route
 
-__all__ = ["PostDetector", "PostDetectorConfig"]
+__all__ = ["PostDetector", "PostDetectorConfig", "PostScan"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,6 +24,19 @@ class PostDetectorConfig:
     lead_m: float = 0.6
     miss_probability: float = 0.02
     false_per_km: float = 0.5
+
+
+class PostScan(NamedTuple):
+    """What one scan found."""
+
+    hits: list[int]
+    """True indices of the posts detected."""
+    false: int
+    """False echoes."""
+    echo_fraction: float | None
+    """How far along the stretch swept since the last scan the last echo came (0 at its
+    start, 1 at its end; a clutter echo half-way), for the odometry's latch; None without
+    an echo."""
 
 
 class PostDetector:
@@ -41,16 +55,18 @@ class PostDetector:
         self._route = route
         self._last_m: float | None = None
 
-    def scan(self, sensor_m: float) -> tuple[list[int], int]:
-        """(true indices of the posts detected, number of false echoes) since last scan."""
+    def scan(self, sensor_m: float) -> PostScan:
+        """The echoes since the last scan, the sensor now at ``sensor_m``."""
         last, self._last_m = self._last_m, sensor_m
         if last is None or last == sensor_m:
-            return [], int(self._faults.consume("post_detector_false_alarm"))
+            false = int(self._faults.consume("post_detector_false_alarm"))
+            return PostScan([], false, 1.0 if false else None)
         lo, hi = min(last, sensor_m), max(last, sensor_m)
         passed = [p for p in self._route.posts_between(lo, hi) if not p.missing]
-        hits = [p.index for p in passed if self._rng.random() >= self.config.miss_probability]
+        hits = [p for p in passed if self._rng.random() >= self.config.miss_probability]
         false = int(self._rng.poisson(self.config.false_per_km * (hi - lo) / 1000.0))
         false += int(self._faults.consume("post_detector_false_alarm"))
-        if self._faults.is_on("post_detector_blind"):
-            return [], 0
-        return hits, false
+        if self._faults.is_on("post_detector_blind") or not (hits or false):
+            return PostScan([], 0, None)
+        at = hits[-1].position_m if hits else 0.5 * (last + sensor_m)
+        return PostScan([p.index for p in hits], false, (at - last) / (sensor_m - last))

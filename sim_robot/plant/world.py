@@ -94,7 +94,6 @@ class PlantWorld:
         self.gauges = InspectionGauges(s.gauges, streams[7], self.faults, self.route)
         self._post_flag = False
         self._post_odometry_m: float | None = None
-        self._sensor_m: float | None = None
         self._wheel_travel_m = 0.0
 
     def step(
@@ -146,22 +145,17 @@ class PlantWorld:
         a post is not placed up to a control tick's travel late."""
         front, _rear = self.robot.axle_positions()
         sensor_m = front + self.config.sensors.post_detector.lead_m
-        swept_from, self._sensor_m = self._sensor_m, sensor_m
-        hits, false = self.post_detector.scan(sensor_m)
-        for index in hits:
+        scan = self.post_detector.scan(sensor_m)
+        for index in scan.hits:
             self.gauges.post_detected(self.t_s, sensor_m, index)
-        for _ in range(false):
+        for _ in range(scan.false):
             self.gauges.post_detected(self.t_s, sensor_m, None)
-        if not (hits or false):
+        if scan.echo_fraction is None:
             return
         self._post_flag = True
-        fraction = 1.0
-        if swept_from is not None and sensor_m != swept_from:
-            # a clutter echo has no post: it is latched half-way along the sweep
-            at = self.route.posts[hits[-1]].position_m if hits else 0.5 * (swept_from + sensor_m)
-            fraction = (at - swept_from) / (sensor_m - swept_from)
         travel = self.odometry.distance_m - odometry_before_m
-        self._post_odometry_m = self.odometry.counted(odometry_before_m + fraction * travel)
+        latched = odometry_before_m + scan.echo_fraction * travel
+        self._post_odometry_m = self.odometry.counted(latched)
 
     def _attitude(self) -> tuple[float, float, float]:
         s = self.robot.chainage_m

@@ -85,7 +85,7 @@ def test_post_detector_miss_and_false_alarm_rates_match_the_config():
     detector, _, route = _detector(miss_probability=0.1, false_per_km=20.0)
     hits, false = [], 0
     for s in np.arange(0.0, 3990.0, 0.5):
-        h, f = detector.scan(float(s))
+        h, f, _ = detector.scan(float(s))
         hits += h
         false += f
     passed = len(route.posts_between(0.0, 3989.5))
@@ -101,10 +101,10 @@ def test_missing_posts_give_no_echo_and_a_blind_detector_sees_nothing():
         hits += detector.scan(float(s))[0]
     assert hits and not missing & set(hits)
     faults.post_detector_blind(100.0)
-    assert detector.scan(300.0) == ([], 0)
+    assert detector.scan(300.0)[:2] == ([], 0)
     faults.clear()
     faults.post_detector_false_alarm()
-    assert detector.scan(300.0) == ([], 1)
+    assert detector.scan(300.0)[:2] == ([], 1)
 
 
 def test_imu_noise_and_bias_match_the_config_and_bias_fault_adds():

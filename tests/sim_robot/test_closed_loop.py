@@ -93,9 +93,9 @@ def test_on_a_reinforced_stretch_only_the_splice_posts_are_crossed():
     scan = detector.scan
 
     def counted_scan(sensor_m):
-        hits, false = scan(sensor_m)
-        false_echoes.append(false)
-        return hits, false
+        found = scan(sensor_m)
+        false_echoes.append(found.false)
+        return found
 
     detector.scan = counted_scan
     crossings = []
