@@ -52,7 +52,7 @@ iterations (34 under the old band). The CVXPY ratio straddles its 15× goal (thr
 five runs below it): OSQP's own solve is three quarters of our step (cProfile), the rest
 our Python; checking termination every 1, 2 or 3 iterations instead of 5 did not help."""
 
-_N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, 0.0, 0.1
+_N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, -0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=1000.0)
 _CROSS_EVERY, _CROSS_STEPS, _CROSS_SPEED = 40, 15, 0.37
 """A 3 s joint crossing every 8 s at its own mean speed (the demo's splices, roughly)."""

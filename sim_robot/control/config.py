@@ -38,11 +38,12 @@ class MpcConfig:
     W: float = 1000.0
     """Price of exceeding the upper band x_p + band (per m², see ltv_mpc): as the input
     increment's T, so that a plan running past the band pays for it as for a jerk."""
-    band_m: float = 0.0
-    """Where the band lies above the target. At the target itself: the overshoot is the
-    excess of x over x_p, and the quadratic error cost alone lets a smooth plan cut the
-    corner of every leader stop above it (0.05 m, W = 300: `paper` overshoot 0.35 %,
-    `demo` without joints 0.73 %; here 0.14 % and 0.48 %, steady-state error +0.03 m)."""
+    band_m: float = -0.05
+    """Where the band lies above the target (negative: below it). The overshoot is the
+    excess of x over x_p, and a leader's surge opens x for the second or so before the
+    observer has seen it and the drives (a_max) have answered; the band 0.05 m below x_p
+    keeps that second below the target, for 0.035–0.045 m more steady-state error
+    (constraint tightening; docs/paper-reproduction.md, interpretation 6)."""
     band_relax_m: float = 0.1
     """Beyond this much excess of the present x over the band, the band follows x (a leader
     out of reach): keeps the slacks small, which keeps ADMM fast."""
@@ -156,7 +157,7 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "mpc.R": (0.0, 1e6),
     "mpc.T": (1e-6, 1e8),
     "mpc.W": (0.0, 1e8),
-    "mpc.band_m": (0.0, 100.0),
+    "mpc.band_m": (-1.0, 100.0),
     "mpc.band_relax_m": (0.0, 100.0),
     "mpc.v_min": (-2.0, 0.0),
     "mpc.v_max": (0.05, 2.0),
