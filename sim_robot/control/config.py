@@ -66,12 +66,14 @@ class MpcConfig:
     stop before its plan had moved far enough (tracking on demo without the leader's plan:
     speed-fluctuation reduction 2.3 points below the eps = 1e-6 figure; 0.5 at 5e-5)."""
     extrapolate_s: float = 2.0
-    """The forecast d(t) = d̂ + ḋ̂·min(t, this), kept within [0, observer bound]: a
-    braking or starting leader is expected to go on for about one ramp."""
+    """Without the leader's plan, the forecast d(t) = d̂ + ḋ̂·min(t, this), kept within
+    [0, observer bound]: a braking or starting leader is expected to go on for about one
+    ramp."""
     preview_deviation_tau_s: float = 3.0
     """With the leader's plan shared: the measured deviation of its speed from the plan is
-    carried into the forecast, decaying with this time constant (0: the plan alone). Only
-    while the plan has been steady for ``extrapolate_s`` (d̂ lags a planned start/stop)."""
+    carried into the forecast, decaying with this time constant (0: the plan alone), from
+    the moment the plan has it moving: the observer takes the plan's changes as known
+    inputs, so d̂ does not lag a planned start, and d̂ − plan is the driver's own wander."""
     alpha_from_curvature: bool = True
     """α(t) = d̂·ρ'/ρ: how the arc-length ratio ρ changes ahead (curve entries/exits)."""
 

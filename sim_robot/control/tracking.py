@@ -91,10 +91,7 @@ class MpcTracking(Tracking):
         if self.preview is not None:
             d = np.asarray(self.preview(t_s + self._horizon_s), float) / rho
             tau = c.mpc.preview_deviation_tau_s
-            steady = (
-                d[0] > 0 and self.preview(np.array([t_s - c.mpc.extrapolate_s]))[0] / rho == d[0]
-            )
-            if tau > 0 and steady:
+            if tau > 0 and d[0] > 0:
                 # A driven vehicle wanders about its plan (wind, the driver): the deviation
                 # measured now persists for a while, and only while the plan has it moving.
                 d = d + (d_hat - d[0]) * np.exp(-self._horizon_s / tau) * (d > 0)

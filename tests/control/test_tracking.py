@@ -25,10 +25,13 @@ def test_a_steady_plan_carries_the_measured_deviation_decaying_and_only_while_mo
     assert np.all(d[25:] == 0.0)  # the planned stop at 100 s stays a stop
 
 
-def test_just_after_a_planned_start_the_plan_alone_is_used():
-    """d̂ lags a start; its gap to the plan is the observer's lag, not the driver's."""
-    d = _tracking().forecast(t_s=11.0, d_hat=0.1, d_rate=0.0, rho=1.0)
-    assert np.allclose(d[:40], 0.4)
+def test_just_after_a_planned_start_the_measured_deviation_is_carried_too():
+    """The observer takes the plan's start as a known input, so d̂ does not lag it: a
+    driver who sets off 0.1 m/s above the plan is expected to stay above it for a while
+    (the first crossing after a stop used to meet such a leader with the plan alone)."""
+    d = _tracking().forecast(t_s=11.0, d_hat=0.5, d_rate=0.0, rho=1.0)
+    assert d[0] == pytest.approx(0.5)
+    assert d[15] == pytest.approx(0.4 + 0.1 * np.exp(-1.0))
 
 
 def test_with_the_deviation_off_the_plan_alone_is_used():
