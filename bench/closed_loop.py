@@ -33,7 +33,12 @@ on 2026-12-13, plan only) are not in it; a crossing without a jump re-accelerati
 end speed (the same day) is. Later that day (the fifth session) tracking ticks at 20 ms
 once a joint's approach is due within a tick (a few more ticks before each crossing), the
 band lies at x_p with W = 1000 and the splice phase follows the posts; figures from then
-on include all three."""
+on include all three. On 2026-12-13 (the seventh session) the band moved 0.05 m below x_p;
+that session's machine ran the interpreter about 2.2× slower than the fifth's (the hour
+21.0 s against 9.7 s, its same-run baseline 22.2 s against 10.2 s, the MPC benchmark's
+CVXPY and do-mpc baselines 1.9× and 2.5× slower), so figures compare across days only by
+their ratio to the reference loop in the stamp (recorded from then on) or to a baseline
+of the same run."""
 
 SIM_S = 3600.0
 

@@ -50,7 +50,14 @@ median of 0.149–0.208 ms, p99 0.80–0.97 ms, 12.2–15.7× against CVXPY and 
 do-mpc, 7.6 iterations a step on average; with β changing every step 0.76–1.01 ms and 42
 iterations (34 under the old band). The CVXPY ratio straddles its 15× goal (three of the
 five runs below it): OSQP's own solve is three quarters of our step (cProfile), the rest
-our Python; checking termination every 1, 2 or 3 iterations instead of 5 did not help."""
+our Python; checking termination every 1, 2 or 3 iterations instead of 5 did not help.
+On 2026-12-13 (the seventh session) the shipped band moved 0.05 m below x_p and this QP
+with it (the same 7.6 iterations a step). That session's machine ran the interpreter
+about 2× slower (CVXPY 4.7 ms against 2.5 ms median, do-mpc 90 against 37 ms): two quiet
+runs gave ours 0.29–0.31 ms median (goal 0.3 ms) and 0.55–1.66 ms p99 (goal 1 ms),
+16.2× and 14.9× against CVXPY, 220× and 199× against do-mpc, so the absolute goals sit at
+the edge on such a machine while the ratios are where they were; the stamp's reference
+loop (from then on) says which kind of machine a figure comes from."""
 
 _N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, -0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=1000.0)

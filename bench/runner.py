@@ -6,11 +6,13 @@ import argparse
 import datetime as dt
 import importlib
 import json
+import math
 import os
 import pkgutil
 import platform
 import re
 import sys
+import time
 from pathlib import Path
 from types import ModuleType
 
@@ -40,7 +42,21 @@ def discover() -> dict[str, ModuleType]:
     return dict(sorted(found.items()))
 
 
-def machine() -> dict[str, str | int]:
+def reference_loop_ms(repeats: int = 5) -> float:
+    """The best of ``repeats`` timings of one fixed pure-Python loop (ms). The machines a
+    session gets differ by 2× in interpreter speed under the same name and core count, and
+    most of the simulator's time is interpreted Python: this says which kind of machine a
+    figure comes from, so figures of different days compare by their ratio to it."""
+    best = math.inf
+    for _ in range(repeats):
+        start, acc = time.perf_counter(), 0
+        for i in range(1_000_000):
+            acc += i * i % 7
+        best = min(best, time.perf_counter() - start)
+    return round(1e3 * best, 1)
+
+
+def machine() -> dict[str, str | int | float]:
     """What the figures were measured on."""
     cpu = platform.processor() or platform.machine()
     try:
@@ -62,6 +78,7 @@ def machine() -> dict[str, str | int]:
         "memory_gib": mem_gib,
         "python": platform.python_version(),
         "os": f"{platform.system()} {platform.release()}",
+        "reference_loop_ms": reference_loop_ms(),
     }
 
 
@@ -86,7 +103,9 @@ def _section(result: dict, module: ModuleType) -> str:
         module.SUMMARY,
         "",
         f"Measured {result['date']} with `{result['command']}` on {m['cpu']}, "
-        f"{m['cores']} cores, {m['memory_gib']} GiB, Python {m['python']}, {m['os']}.",
+        f"{m['cores']} cores, {m['memory_gib']} GiB, Python {m['python']}, {m['os']}; "
+        f"reference loop {m['reference_loop_ms']} ms (`bench.runner.reference_loop_ms`: "
+        "the interpreter's speed on this machine).",
         "",
         "| figure | value |",
         "| --- | --- |",

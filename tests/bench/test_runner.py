@@ -49,6 +49,7 @@ def test_a_section_is_replaced_not_appended_when_a_benchmark_runs_again(tmp_path
     assert text.count("<!-- bench:tiny -->") == 1
     assert "| `speed` | 2.5 |" in text and "| `speed` | 1.5 |" not in text
     assert "python -m bench tiny" in text and "cores" in text
+    assert f"reference loop {result['machine']['reference_loop_ms']} ms" in text
 
 
 def test_json_figures_are_the_last_line(capsys):
