@@ -7,7 +7,9 @@ import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from sim_robot.control.config import ControlConfig, ControlConfigError
 from sim_robot.control.ltv_mpc import LtvMpc
+from sim_robot.control.tracking import MpcTracking
 
 
 @pytest.fixture(scope="module")
@@ -61,6 +63,36 @@ def test_receding_horizon_brings_the_distance_to_the_target_without_overshoot():
         xs.append(x)
     assert abs(xs[-1] - 25.0) < 0.01
     assert max(xs) < 25.0 * 1.00415
+
+
+def test_the_default_band_rides_below_the_target_and_takes_as_much_off_a_surge():
+    """The shipped band lies 0.05 m below x_p (`mpc.band_m`): against a steady leader the
+    plan settles there, and a surge the forecast does not know of (1 s at +0.1 m/s) peaks
+    lower by about that much than under a band at the target."""
+
+    def run(settings: dict) -> tuple[float, float]:
+        config = ControlConfig.from_mapping({"mpc": {"N": 150, **settings}})
+        tracking = MpcTracking(config)
+        x, u, peak = 24.0, 0.4, 0.0
+        for k in range(400):
+            if k == 200:
+                settled = x
+            step = tracking.step(0.2 * k, x, np.full(150, 0.4), u, 0.0)
+            assert step.fallback is None, step.solution.status
+            u = step.speed_mps
+            x += 0.2 * ((0.5 if 200 <= k < 205 else 0.4) - u)
+            peak = max(peak, x) if k >= 200 else peak
+        return settled, peak
+
+    (settled, peak), (settled_at_target, peak_at_target) = run({}), run({"band_m": 0.0})
+    assert settled == pytest.approx(24.95, abs=0.005)
+    assert settled_at_target == pytest.approx(25.0, abs=0.005)
+    assert peak <= peak_at_target - 0.045
+
+
+def test_a_band_more_than_a_metre_below_the_target_is_refused():
+    with pytest.raises(ControlConfigError, match=r"mpc\.band_m"):
+        ControlConfig.from_mapping({"mpc": {"band_m": -1.5}})
 
 
 def test_failed_solve_is_reported_and_fallback_shifts_the_last_good_plan():
