@@ -57,7 +57,10 @@ about 2× slower (CVXPY 4.7 ms against 2.5 ms median, do-mpc 90 against 37 ms): 
 runs gave ours 0.29–0.31 ms median (goal 0.3 ms) and 0.55–1.66 ms p99 (goal 1 ms),
 16.2× and 14.9× against CVXPY, 220× and 199× against do-mpc, so the absolute goals sit at
 the edge on such a machine while the ratios are where they were; the stamp's reference
-loop (from then on) says which kind of machine a figure comes from."""
+loop (from then on) says which kind of machine a figure comes from. With β changing every
+step the 43 iterations a step are not OSQP's settings: in that loop adaptive ρ off took
+3293, an adaptive-ρ interval of 25, ρ = 1 or 0.01 43, over-relaxation 1.8 72; without
+the shifted duals it took 253, without any warm start 160."""
 
 _N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, -0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=1000.0)
