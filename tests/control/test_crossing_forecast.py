@@ -144,5 +144,6 @@ def test_a_plan_made_before_the_splices_are_placed_keeps_the_distance_a_crossing
         assert sol.success, sol.status
         plans.append(sol.x)
     lowered = 0.2 + (0.4 - f.speed_mps) * f.duration_s
-    assert plans[0][20:].max() > 25.0 - 0.05  # left alone, the plan stays at the target
-    assert plans[1][20:].max() < 25.0 - lowered + 0.05  # a crossing's start, all along
+    band = 25.0 + config.mpc.band_m
+    assert plans[0][20:].max() > band - 0.05  # left alone, the plan stays at the band
+    assert plans[1][20:].max() < band - lowered + 0.05  # a crossing's start, all along
