@@ -92,8 +92,8 @@ class PlantWorld:
         self.imu = Imu(s.imu, streams[5], self.faults)
         self.odometry = Odometry(s.odometry, streams[6], self.faults, config.robot.wheel_radius_m)
         self.gauges = InspectionGauges(s.gauges, streams[7], self.faults, self.route)
-        self._post_flag = False
         self._post_odometry_m: float | None = None
+        """The odometry latched at the last echo since the last sample (None: no echo)."""
         self._wheel_travel_m = 0.0
 
     def step(
@@ -152,7 +152,6 @@ class PlantWorld:
             self.gauges.post_detected(self.t_s, sensor_m, None)
         if scan.echo_fraction is None:
             return
-        self._post_flag = True
         travel = self.odometry.distance_m - odometry_before_m
         latched = odometry_before_m + scan.echo_fraction * travel
         self._post_odometry_m = self.odometry.counted(latched)
@@ -174,13 +173,12 @@ class PlantWorld:
         return math.sqrt((lx - rx) ** 2 + (ly - ry) ** 2 + dz * dz)
 
     def sample(self) -> SensorSample:
-        """Sample the motion sensors now; clears the post-detected flag."""
+        """Sample the motion sensors now; clears the post latch."""
         robot = self.robot
         accel, pitch, roll = self._attitude()
         accel_m, pitch_m, roll_m = self.imu.measure(accel, pitch, roll)
         speed_m, distance_m = self.odometry.measure(robot.wheel_speed_mps)
-        post, self._post_flag = self._post_flag, False
-        post_odometry_m, self._post_odometry_m = self._post_odometry_m if post else None, None
+        post_odometry_m, self._post_odometry_m = self._post_odometry_m, None
         return SensorSample(
             t_s=self.t_s,
             uwb_range_m=self.uwb.measure(self.t_s, self.true_range_m()),
@@ -189,7 +187,7 @@ class PlantWorld:
             imu_accel_mps2=accel_m,
             imu_pitch_rad=pitch_m,
             imu_roll_rad=roll_m,
-            post_detected=post,
+            post_detected=post_odometry_m is not None,
             motor_current_a=robot.current_a,
             overcurrent=robot.overcurrent,
             coating_busy=self.gauges.coating.busy,
