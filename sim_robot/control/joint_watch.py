@@ -64,8 +64,8 @@ class JointWatch:
         """Odometry of a post where a crossing met its step: a known splice."""
         self.mid_panel_posts = 0
         self._splice_seen = False
-        self._due: tuple[float, float] | None = None
-        """(post odometry, joint odometry) of a splice signalled and not yet approached."""
+        self._due_joint_m: float | None = None
+        """Odometry of the joint of a splice signalled and not yet approached."""
         self.joint_ahead_m: float | None = None
         """With the cause just returned: how far ahead of the front axle the joint is
         expected (None: at the post lead, or unknown)."""
@@ -80,8 +80,8 @@ class JointWatch:
         signal has placed the splices or while crossings are off."""
         if not (self._splice_seen and self.config.supervisor.cross_at_posts):
             return None
-        if self._due is not None:
-            return self._due[1]
+        if self._due_joint_m is not None:
+            return self._due_joint_m
         lead = self.config.mrac.post_lead_m
         return self._last_post_odo + self.config.supervisor.panel_length_m + lead
 
@@ -106,17 +106,18 @@ class JointWatch:
         self.joint_ahead_m = None
         self.approach_imminent = False
         if splice:
-            self._due = (post, post + self.config.mrac.post_lead_m)
-        if self._due is not None and self._due[1] < m.odometry_m - self.config.mrac.wheelbase_m:
-            self._due = None  # both axles are past it: the crossing it came during crossed it
-        if self._due is not None:
+            self._due_joint_m = post + self.config.mrac.post_lead_m
+        joint = self._due_joint_m
+        if joint is not None and joint < m.odometry_m - self.config.mrac.wheelbase_m:
+            joint = self._due_joint_m = None  # both axles are past it: crossed meanwhile
+        if joint is not None:
             # the slack to where the approach must start, against the travel before the next
             # fine tick (start now) or the next tracking tick (tick finely until then), at the
             # faster of the wheel speed and the set-point
             v = max(m.wheel_speed_mps, last_cmd_mps, 0.0)
-            slack = self._due[1] - m.odometry_m - self.approach_distance_m(v)
+            slack = joint - m.odometry_m - self.approach_distance_m(v)
             if slack <= v * sup.crossing_period_s:
-                (_, joint), self._due = self._due, None
+                self._due_joint_m = None
                 self.joint_ahead_m = joint - m.odometry_m
                 return "post_detected"
             self.approach_imminent = slack <= v * self.config.mpc.dt
@@ -146,12 +147,12 @@ class JointWatch:
         if self._at_splice(odometry_m):
             self._splice_post(odometry_m)
             if self._splice_anchor_odo is not None and self.config.supervisor.cross_at_posts:
-                self._due = (odometry_m, odometry_m + self.config.mrac.post_lead_m)
+                self._due_joint_m = odometry_m + self.config.mrac.post_lead_m
 
     def crossing_started(self) -> None:
         """A crossing started for another cause (a missed post, a stall) takes the joint
         signalled, if any, with it."""
-        self._due = None
+        self._due_joint_m = None
 
     def crossing_done(self, outcome: str, step_odometry_m: float | None = None) -> None:
         """A crossing that met its step (``crossed``, with ``step_odometry_m`` where the
