@@ -143,8 +143,6 @@ class SupervisorConfig:
     """A coating reading that has not finished by then is abandoned (event)."""
     max_consecutive_mpc_failures: int = 25
     """Failed solves in a row (5 s at Δt = 0.2 s) before the fallback becomes a fault."""
-    crossing_period_s: float = 0.02
-    """Tick the runtime should use in crossing and stopping modes."""
     approach_start: str = "just_in_time"
     """When a post signal starts the crossing: ``just_in_time`` (once the splice is the
     MRAC's approach distance ahead; tracking keeps the speed until then) or ``at_post``
@@ -288,12 +286,6 @@ class ControlConfig:
             )
         if self.mrac.end_speed_mps > self.mpc.v_max or self.mrac.joint_speed_mps > self.mpc.v_max:
             raise ControlConfigError("control.mrac.end_speed_mps: expected ≤ control.mpc.v_max")
-        if not math.isclose(self.supervisor.crossing_period_s, self.mrac.dt):
-            # the MRAC takes one step a crossing tick; its models and step counts assume dt
-            raise ControlConfigError(
-                f"control.supervisor.crossing_period_s: expected equal to control.mrac.dt "
-                f"({self.mrac.dt:g} s), got {self.supervisor.crossing_period_s:g}"
-            )
 
 
 def _section(name: str, kind: type, table: Mapping[str, Any]) -> Any:

@@ -71,7 +71,7 @@ class JointWatch:
         expected (None: at the post lead, or unknown)."""
         self.approach_imminent = False
         """After :meth:`cause`: a signalled joint's approach is due within one tracking
-        tick, so the stack should tick at the crossing period until it starts."""
+        tick, so the stack should tick at the MRAC's step until it starts."""
 
     @property
     def next_joint_m(self) -> float | None:
@@ -116,7 +116,7 @@ class JointWatch:
             # faster of the wheel speed and the set-point
             v = max(m.wheel_speed_mps, last_cmd_mps, 0.0)
             slack = joint - m.odometry_m - self.approach_distance_m(v)
-            if slack <= v * sup.crossing_period_s:
+            if slack <= v * self.config.mrac.dt:
                 self._due_joint_m = None
                 self.joint_ahead_m = joint - m.odometry_m
                 return "post_detected"

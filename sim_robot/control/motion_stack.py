@@ -7,7 +7,7 @@
 
 The stack may be ticked at any rate: tracking re-plans once per MPC period Δt and holds
 the set-point in between; a crossing steps its MRAC once per tick and assumes the tick is
-:attr:`period_s` (``supervisor.crossing_period_s``), which the runtime should follow.
+:attr:`period_s` (``mrac.dt``), which the runtime should follow.
 """
 
 from __future__ import annotations
@@ -185,7 +185,7 @@ class MotionStack:
             return self.tracking.dt
         if self.mode in (Mode.IDLE, Mode.ESTOP, Mode.FAULT) and self._cmd.brake:
             return self.tracking.dt
-        return self.config.supervisor.crossing_period_s
+        return self.config.mrac.dt
 
     # ------------------------------------------------------------------ the tick
     def step(self, m: Measurements) -> MotionCommand:

@@ -54,7 +54,8 @@ __all__ = ["CrossingOutput", "MracConfig", "MracCrossing"]
 @dataclass(frozen=True, slots=True)
 class MracConfig:
     dt: float = 0.02
-    """Control step during a crossing (s)."""
+    """Control step during a crossing (s): the MRAC steps once a tick, so this is also the
+    fine tick the motion stack asks of the runtime outside tracking (crossings, stops)."""
     joint_speed_mps: float = 0.3
     end_speed_mps: float = 0.5
     hold_steps: int = 50

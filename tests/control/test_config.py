@@ -28,9 +28,8 @@ def test_negative_v_min_is_kept_but_tracking_does_not_reverse_unless_allowed():
         ({"observer": {"compensation": "magic"}}, r"expected one of exact, linearised"),
         ({"supervisor": {"cross_at_posts": 1}}, r"expected true or false"),
         (
-            {"mrac": {"dt": 0.01}},
-            r"control\.supervisor\.crossing_period_s: expected equal to control\.mrac\.dt "
-            r"\(0\.01 s\), got 0\.02",
+            {"supervisor": {"crossing_period_s": 0.01}},
+            r"control\.supervisor\.crossing_period_s: unknown key",
         ),
     ],
 )

@@ -30,7 +30,7 @@ def test_just_in_time_the_crossing_starts_the_approach_distance_before_the_joint
     due within Δt), the start comes within a fine tick's travel of the last moment."""
     cfg = ControlConfig()
     w, lead, v = JointWatch(cfg), cfg.mrac.post_lead_m, 0.5
-    coarse, fine = cfg.mpc.dt, cfg.supervisor.crossing_period_s
+    coarse, fine = cfg.mpc.dt, cfg.mrac.dt
     need = cfg.mrac.approach_distance_m(v)
     assert 0.0 < need < lead
     assert w.cause(_sample(0.0, post=True, wheel=v), v, coarse) is None  # tracking goes on

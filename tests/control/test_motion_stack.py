@@ -163,7 +163,7 @@ def test_tracking_ticks_finely_just_before_a_crossing_starts():
     """Once a joint's approach is due within a tracking tick the stack asks for the fine
     tick, and every such run of fine tracking ticks ends in a crossing."""
     stack, p = _started(config=ControlConfig(), post_spacing_m=4.0)
-    fine = stack.config.supervisor.crossing_period_s
+    fine = stack.config.mrac.dt
     log = []
     run_stack(stack, p, 60.0, lambda s, _p, _c: log.append((s.mode.value, s.period_s)))
     tracking = [period for mode, period in log if mode == "tracking"]
