@@ -16,6 +16,9 @@ from sim_robot.scenario import Scenario
 
 __all__ = ["SimulatedRobot"]
 
+_MEASURED = tuple(f.name for f in dataclasses.fields(Measurements))
+"""The fields a sensor sample hands the controller (looked up once, not every tick)."""
+
 
 class SimulatedRobot:
     """Plant + leader + wind + sensors for one scenario, behind the controller's interface."""
@@ -53,7 +56,7 @@ class SimulatedRobot:
     def measure(self) -> Measurements:
         """A noisy, possibly faulty sensor sample at ``t_s``."""
         sample = self.world.sample()
-        return Measurements(**{f.name: getattr(sample, f.name) for f in dataclasses.fields(sample)})
+        return Measurements(**{name: getattr(sample, name) for name in _MEASURED})
 
     def truth(self) -> Truth:
         """Ground truth, for metrics, telemetry and tests only."""

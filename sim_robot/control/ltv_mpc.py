@@ -36,6 +36,7 @@ v_min ≤ u_i ≤ v_max (eq. 17) and |u_i − u_{i−1}| ≤ a_max Δt.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -235,7 +236,9 @@ class LtvMpc:
         alpha = self._over_horizon("alpha", alpha)
         beta = self._over_horizon("beta", beta)
         u_prev = min(max(u_prev, self.v_min), self.v_max)
-        if not ((alpha == self._alpha).all() and (beta == self._beta).all()):
+        # Byte comparison: an order of magnitude cheaper than elementwise == and .all()
+        # on every step, and it only ever errs towards a (harmless) refactorisation.
+        if alpha.tobytes() != self._alpha.tobytes() or beta.tobytes() != self._beta.tobytes():
             self._alpha[:], self._beta[:] = alpha, beta
             self._set_matrices(alpha, beta)
             self._solver.update_data_mat(P_x=self._P.data, P_i=None, A_x=self._A.data, A_i=None)
@@ -278,11 +281,14 @@ class LtvMpc:
         if self.inject_failure:
             status = "injected failure"
             self.inject_failure = False
-        z = self._solver.solution.x * self._z_scale if ok else np.full(3 * N, np.nan)
-        if ok and not np.isfinite(z).all():
+        solution = self._solver.solution
+        z = solution.x * self._z_scale if ok else np.full(3 * N, np.nan)
+        # One sum tells a NaN or an infinity anywhere (the plan's entries are metres and
+        # metres a second: their sum cannot overflow).
+        if ok and not math.isfinite(z.sum()):
             ok, status = False, "non-finite solution"
         if ok:
-            self._z_prev, self._y_prev = z, self._solver.solution.y * self._y_scale
+            self._z_prev, self._y_prev = z, solution.y * self._y_scale
         sol = MpcSolution(
             success=ok,
             status=status,

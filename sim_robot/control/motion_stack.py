@@ -299,7 +299,7 @@ class MotionStack:
         if self._survey is None:
             return None
         k = np.asarray(self._survey(self._survey_x), float)
-        return k if np.ptp(k) > _UNIFORM_CURVATURE_1PM else None
+        return k if k.max() - k.min() > _UNIFORM_CURVATURE_1PM else None  # np.ptp: 5× slower
 
     def _track(self, m: Measurements) -> MotionCommand:
         if self._t >= self._next_plan_t - 1e-9:

@@ -21,6 +21,7 @@ so the energy books close to rounding.
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -106,6 +107,9 @@ class RobotDynamics:
         self._joints = [j.position_m for j in steps]
         self._x0 = [math.sqrt(2 * r * j.step_m - j.step_m**2) for j in steps]
         self._steps = [j.step_m for j in steps]
+        self._climbed = [0.0, *itertools.accumulate(self._steps)]
+        """Height climbed past the first i steps: ``_climbed[i]`` = sum(_steps[:i])."""
+        self._mass_kg = params.mass_kg
         contact = params.contact()
         self._N_static = contact.total
         self._N_hub = contact.N_L / 2
@@ -151,7 +155,7 @@ class RobotDynamics:
     def step_height_m(self, axle_m: float) -> float:
         """Height the axle has climbed over the steps so far (m), for body pitch."""
         i = self._near_joint(axle_m)
-        h = sum(self._steps[:i])
+        h = self._climbed[i]
         if i < len(self._joints):
             x = self._joints[i] - axle_m
             if x < self._x0[i]:
@@ -159,16 +163,16 @@ class RobotDynamics:
                 h += math.sqrt(r * r - x * x) - (r - self._steps[i])
         return h
 
-    def _ramp(self, axle_m: float) -> tuple[float, float, float]:
-        """(dz/dx, x0, distance to ramp start) for the axle's next step."""
+    def _ramp(self, axle_m: float) -> tuple[float, float, float, int]:
+        """(dz/dx, x0, distance to ramp start, its joint's index) for the axle's next step."""
         i = self._near_joint(axle_m)
         if i >= len(self._joints):
-            return 0.0, 0.0, math.inf
+            return 0.0, 0.0, math.inf, i
         x = self._joints[i] - axle_m
         x0 = self._x0[i]
         if x < x0:
-            return step_climb_slope(x, self.p.wheel_radius_m), x0, 0.0
-        return 0.0, x0, x - x0
+            return step_climb_slope(x, self.p.wheel_radius_m), x0, 0.0, i
+        return 0.0, x0, x - x0, i
 
     # -- stepping --------------------------------------------------------------
     def step(self, speed_cmd: float, torque_enabled: bool, brake: bool, dt_s: float) -> None:
@@ -180,37 +184,39 @@ class RobotDynamics:
         v_start = self.speed_mps
         end = self.t_s + dt_s
         while self.t_s < end - 1e-12:
-            h = self._substep()
+            # Each axle's next step is looked up once a sub-step: it sets the sub-step's
+            # length and then its forces (the chainage does not move in between).
+            front, rear = self.axle_positions()
+            ramps = self._ramp(front), self._ramp(rear)
+            h = self._substep(ramps)
             if h < self.p.coarse_step_s:
                 self.fine_steps += 1
             h = min(h, end - self.t_s)
             self.substeps += 1
-            self._advance(speed_cmd, torque_enabled, brake, h)
+            self._advance(speed_cmd, torque_enabled, brake, h, ramps)
             self.t_s += h
         self.t_s = round(end, 9)
         self.mean_accel_mps2 = (self.speed_mps - v_start) / dt_s
 
-    def _substep(self) -> float:
+    def _substep(self, ramps) -> float:
         """Fine on a step's arc; elsewhere coarse, shortened to land just short of an edge."""
         p, v = self.p, self.speed_mps
         if v == 0.0:
             return p.coarse_step_s
         reach = abs(v) * p.coarse_step_s + 0.003
         h = p.coarse_step_s
-        for axle in self.axle_positions():
-            slope, _x0, gap = self._ramp(axle)
+        for axle, (slope, _x0, gap, i) in zip(self.axle_positions(), ramps, strict=True):
             if slope > 0.0:
                 return p.fine_step_s
             if v < 0.0:
-                i = self._near_joint(axle)
                 gap = axle - self._joints[i - 1] if i > 0 else math.inf
             if gap < reach:
                 h = min(h, max(p.fine_step_s, (gap - 0.0005) / abs(v)))
         return h
 
-    def _advance(self, cmd: float, enabled: bool, brake: bool, dt: float) -> None:
+    def _advance(self, cmd: float, enabled: bool, brake: bool, dt: float, ramps) -> None:
         p, v = self.p, self.speed_mps
-        m, r = p.mass_kg, p.wheel_radius_m
+        m, r = self._mass_kg, p.wheel_radius_m
         s = self.chainage_m
         beta = math.atan(self.route.grade_at(s))
         cos_b = math.cos(beta)
@@ -222,8 +228,7 @@ class RobotDynamics:
         G_axle = 0.5 * G * cos_b
 
         front, rear = self.axle_positions()
-        ramp_f, x0_f, gap_f = self._ramp(front)
-        ramp_r, x0_r, gap_r = self._ramp(rear)
+        (ramp_f, x0_f, gap_f, next_f), (ramp_r, x0_r, gap_r, next_r) = ramps
         corner_f = v == 0.0 and gap_f < _CORNER_M
         corner_r = v == 0.0 and gap_r < _CORNER_M
         climbing_f = ramp_f > 0.0 or corner_f
@@ -271,8 +276,8 @@ class RobotDynamics:
         books = self.energy
 
         s_new = s + v_new * dt
-        for axle in (front, rear):
-            v_new, s_new = self._edge_contact(axle, axle + (s_new - s), v_new, s_new, F_drive)
+        for axle, i in ((front, next_f), (rear, next_r)):
+            v_new, s_new = self._edge_contact(axle, axle + (s_new - s), i, v_new, s_new, F_drive)
         if not self._lo <= s_new <= self._hi:
             s_new = min(max(s_new, self._lo), self._hi)
             books.friction_j += 0.5 * m * v_new * v_new
@@ -329,7 +334,7 @@ class RobotDynamics:
         if v != 0.0 and v_new == 0.0:
             # Stopped in this sub-step: friction and brake took what was left.
             applied = F_drive - F_drag - F_grade - F_step
-            dissipated = applied * v_mid * dt - 0.5 * self.p.mass_kg * (v_new**2 - v * v)
+            dissipated = applied * v_mid * dt - 0.5 * self._mass_kg * (v_new**2 - v * v)
             share = F_brake / (F_fric + F_brake) if F_brake else 0.0
             books.brake_j += dissipated * share
             books.friction_j += dissipated * (1.0 - share)
@@ -338,20 +343,23 @@ class RobotDynamics:
             books.brake_j += F_brake * abs(v_mid) * dt
 
     def _edge_contact(
-        self, axle_old: float, axle_new: float, v: float, s_new: float, F_drive: float
+        self, axle_old: float, axle_new: float, i_old: int, v: float, s_new: float, F_drive: float
     ) -> tuple[float, float]:
         """An axle meeting a step edge: returns the new (speed, chainage).
 
         Forward, the wheel hits the edge and the speed into it along the wheel's
         radius is lost on the axle's half of the mass (speed ratio
         sqrt(1 - ½ sin²θ0)). Rolling back down the arc against forward drive, the wheel
-        lands in the corner and is pinned there (inelastic).
+        lands in the corner and is pinned there (inelastic). ``i_old`` is the index of the
+        old position's next joint (:meth:`_ramp`).
         """
-        i = self._near_joint(min(axle_old, axle_new))
-        if i >= len(self._joints) or v == 0.0:
+        if v == 0.0:
+            return v, s_new
+        i = i_old if axle_old <= axle_new else self._near_joint(axle_new)
+        if i >= len(self._joints):
             return v, s_new
         edge = self._joints[i] - self._x0[i]
-        ke = 0.5 * self.p.mass_kg * v * v
+        ke = 0.5 * self._mass_kg * v * v
         if v > 0.0 and axle_old < edge <= axle_new:
             ratio = impact_speed_ratio(self._steps[i], self.p.wheel_radius_m)
             self.energy.impact_j += ke * (1.0 - ratio * ratio)
@@ -385,7 +393,7 @@ class RobotDynamics:
 
     @property
     def kinetic_energy_j(self) -> float:
-        return 0.5 * self.p.mass_kg * self.speed_mps**2
+        return 0.5 * self._mass_kg * self.speed_mps**2
 
     @property
     def battery_soc(self) -> float:

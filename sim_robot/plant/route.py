@@ -29,13 +29,25 @@ def _lerp(xs: list[float], ys: list[float], x: float) -> float:
     np.interp costs tens of microseconds per scalar call on a 20 km grid; the plant
     asks several times per control tick.
     """
+    return _lerp_in(ys, _cell(xs, x))
+
+
+def _cell(xs: list[float], x: float) -> tuple[int, float | None]:
+    """Where ``x`` falls in sorted ``xs``: (i, weight of xs[i]), or (end, None) when
+    clamped; found once for the several profiles a point needs."""
     i = bisect.bisect_right(xs, x)
     if i <= 0:
-        return ys[0]
+        return 0, None
     if i >= len(xs):
-        return ys[-1]
+        return -1, None
     x0, x1 = xs[i - 1], xs[i]
-    w = (x - x0) / (x1 - x0) if x1 > x0 else 0.0
+    return i, (x - x0) / (x1 - x0) if x1 > x0 else 0.0
+
+
+def _lerp_in(ys: list[float], cell: tuple[int, float | None]) -> float:
+    i, w = cell
+    if w is None:
+        return ys[i]
     return ys[i - 1] + w * (ys[i] - ys[i - 1])
 
 
@@ -97,6 +109,8 @@ class Route:
         self._k_edges, self._k_values = _piecewise(
             config.curves, self.start_chainage_m, lambda c: c.curvature_1pm
         )
+        self._k_edges_array = np.asarray(self._k_edges)
+        self._k_values_array = np.asarray(self._k_values)
         self._g_edges, self._g_values = _piecewise(
             config.grades, self.start_chainage_m, lambda g: g.grade
         )
@@ -117,8 +131,8 @@ class Route:
 
     def curvature_along(self, chainages_m: np.ndarray) -> np.ndarray:
         """:meth:`curvature_at` for many chainages at once (the survey ahead of a robot)."""
-        index = np.searchsorted(self._k_edges, chainages_m, side="right") - 1
-        return np.asarray(self._k_values)[index]
+        index = np.searchsorted(self._k_edges_array, chainages_m, side="right") - 1
+        return self._k_values_array[index]
 
     def grade_at(self, chainage_m: float) -> float:
         """Grade (rise/run, + up) of the rail."""
@@ -159,16 +173,16 @@ class Route:
 
     def rail_point(self, chainage_m: float) -> tuple[float, float, float]:
         """Map position (x east along the start heading, y left, z up) of the rail."""
-        return (
-            _lerp(self._s, self._x, chainage_m),
-            _lerp(self._s, self._y, chainage_m),
-            _lerp(self._s, self._z, chainage_m),
-        )
+        return self._rail_point_in(_cell(self._s, chainage_m))
+
+    def _rail_point_in(self, cell: tuple[int, float | None]) -> tuple[float, float, float]:
+        return _lerp_in(self._x, cell), _lerp_in(self._y, cell), _lerp_in(self._z, cell)
 
     def lane_point(self, chainage_m: float) -> tuple[float, float, float]:
         """Map position of the emergency-lane point abeam ``chainage_m`` (D to the right)."""
-        x, y, z = self.rail_point(chainage_m)
-        psi = self.heading_at(chainage_m)
+        cell = _cell(self._s, chainage_m)
+        x, y, z = self._rail_point_in(cell)
+        psi = _lerp_in(self._psi, cell)
         D = self.lateral_distance_m
         return x + D * math.sin(psi), y - D * math.cos(psi), z
 

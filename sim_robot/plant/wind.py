@@ -9,6 +9,7 @@ Ornstein–Uhlenbeck process. Only the component along the rail matters to eq. 6
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -38,8 +39,10 @@ class Wind:
         self._rng = rng
         rate = config.gust_rate_per_min / 60.0
         n = int(rng.poisson(rate * horizon_s)) if rate > 0 else 0
-        self._gust_starts = np.sort(rng.uniform(0.0, horizon_s, n))
-        self._gust_peaks = rng.uniform(0.5, 1.0, n) * config.gust_peak_mps
+        # Plain lists: the plant asks for the gust every tick, and bisect on a list costs
+        # a fraction of numpy's scalar searchsorted.
+        self._gust_starts = np.sort(rng.uniform(0.0, horizon_s, n)).tolist()
+        self._gust_peaks = (rng.uniform(0.5, 1.0, n) * config.gust_peak_mps).tolist()
         self._turbulence = 0.0
         self._t_s = 0.0
 
@@ -59,11 +62,11 @@ class Wind:
     def gust_at(self, t_s: float) -> float:
         """The strongest gust pulse active at ``t_s`` (overlapping gusts do not stack)."""
         T = self.config.gust_duration_s
-        i = int(np.searchsorted(self._gust_starts, t_s - T))
-        j = int(np.searchsorted(self._gust_starts, t_s))
+        i = bisect.bisect_left(self._gust_starts, t_s - T)
+        j = bisect.bisect_left(self._gust_starts, t_s)
         total = 0.0
         for start, peak in zip(self._gust_starts[i:j], self._gust_peaks[i:j], strict=True):
-            pulse = 0.5 * float(peak) * (1.0 - math.cos(2.0 * math.pi * (t_s - start) / T))
+            pulse = 0.5 * peak * (1.0 - math.cos(2.0 * math.pi * (t_s - start) / T))
             total = max(total, pulse)
         return total
 

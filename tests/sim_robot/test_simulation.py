@@ -1,11 +1,13 @@
 """SimulatedRobot: the plant behind the controller's Measurements/MotionCommand."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from sim_robot.control.interfaces import Measurements, MotionCommand
+from sim_robot.plant.world import SensorSample
 from sim_robot.scenario import load_scenario
 from sim_robot.simulation import SimulatedRobot
 
@@ -32,6 +34,15 @@ def test_measure_returns_the_controllers_measurements_with_plain_floats():
     assert isinstance(sample, Measurements)
     for name in ("wheel_speed_mps", "imu_accel_mps2", "motor_current_a", "battery_soc"):
         assert type(getattr(sample, name)) is float, name
+
+
+def test_every_sensor_field_the_plant_samples_reaches_the_controller():
+    # The robot copies the sample field by field; a field on one side only would be
+    # dropped or missing without this.
+    def names(cls):
+        return [f.name for f in dataclasses.fields(cls)]
+
+    assert names(SensorSample) == names(Measurements)
 
 
 def test_robot_tracks_a_speed_command_and_odometry_follows_truth():
