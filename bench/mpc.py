@@ -60,7 +60,13 @@ the edge on such a machine while the ratios are where they were; the stamp's ref
 loop (from then on) says which kind of machine a figure comes from. With β changing every
 step the 43 iterations a step are not OSQP's settings: in that loop adaptive ρ off took
 3293, an adaptive-ρ interval of 25, ρ = 1 or 0.01 43, over-relaxation 1.8 72; without
-the shifted duals it took 253, without any warm start 160."""
+the shifted duals it took 253, without any warm start 160. In the eighth session that loop
+turned out to report 3 of its 1500 solves "primal infeasible" (steps 832-834, the robot
+2.5 m behind its band while joints moved through the horizon): false certificates, since
+the QP is feasible by construction; at `eps_prim_inf` 1e-8 instead of OSQP's 1e-4 they
+solve (in 170-480 iterations), the loop's mean iterations unchanged (43.6 against 43.7).
+`ours_failed_solves` and `ours_beta_varying_failed_solves` count the solves that failed
+and took the fallback (from then on)."""
 
 _N, _DT, _XP, _VMAX, _BAND, _RELAX = 300, 0.2, 25.0, 0.95, -0.05, 0.1
 _W = MpcWeights(Q=1.0, R=10.0, T=1000.0, W=1000.0)
@@ -75,13 +81,14 @@ def _leader(t: float) -> float:
 
 
 def _ours(steps: int, crossings: bool = False):
-    """Our closed loop on the integrator plant: step times, iterations, each step's inputs.
+    """Our closed loop on the integrator plant: step times, iterations, each step's inputs,
+    and the number of solves that failed (each took the fallback).
 
     With ``crossings`` the horizon steps inside a crossing get β = 0 and the crossing's
     speed as known motion (d − v), as the motion stack gives them; the plant follows.
     """
     mpc = LtvMpc(N=_N, dt=_DT, weights=_W, v_min=0.0, v_max=_VMAX, band=_BAND, band_relax=_RELAX)
-    x, u, times, iterations, inputs = 0.0, 0.0, [], [], []
+    x, u, times, iterations, inputs, failed = 0.0, 0.0, [], [], [], 0
     ahead = np.arange(_N)
     for k in range(steps):
         d = _leader(k * _DT)
@@ -93,9 +100,10 @@ def _ours(steps: int, crossings: bool = False):
         sol = mpc.solve(x, d_ahead, u, _XP, beta=beta)
         times.append(time.perf_counter() - t0)
         iterations.append(sol.iterations)
+        failed += not sol.success
         u = float(sol.u[0]) if sol.success else mpc.fallback_plan(u, 1)[0]
         x += _DT * (d - (_CROSS_SPEED if inside[0] else u))
-    return times, iterations, inputs
+    return times, iterations, inputs, failed
 
 
 def _cvxpy(inputs) -> list[float]:
@@ -172,8 +180,8 @@ def _do_mpc(inputs) -> list[float]:
 
 
 def run() -> dict:
-    ours, iterations, inputs = _ours(1500)
-    crossing, crossing_iterations, _ = _ours(1500, crossings=True)
+    ours, iterations, inputs, failed = _ours(1500)
+    crossing, crossing_iterations, _, crossing_failed = _ours(1500, crossings=True)
     cvx = np.array(_cvxpy(inputs)) * 1e3
     dmpc = np.array(_do_mpc(inputs[_DO_MPC_STEPS])) * 1e3
     ours_ms, crossing_ms = np.array(ours) * 1e3, np.array(crossing) * 1e3
@@ -187,6 +195,8 @@ def run() -> dict:
         "ours_beta_varying_median_ms": float(np.median(crossing_ms)),
         "ours_beta_varying_p99_ms": float(np.percentile(crossing_ms, 99)),
         "ours_beta_varying_mean_iterations": float(np.mean(crossing_iterations)),
+        "ours_failed_solves": failed,
+        "ours_beta_varying_failed_solves": crossing_failed,
         "do_mpc_median_ms": dmpc_med,
         "do_mpc_steps": len(dmpc),
         "ours_median_on_do_mpc_steps_ms": med_dmpc_steps,

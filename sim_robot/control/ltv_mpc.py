@@ -115,6 +115,11 @@ class LtvMpc:
         # whole horizon the objective is large and the gap lags the primal and dual
         # residuals, which alone decide "solved" (as before 1.0) at the same plan accuracy.
         # Termination is checked every 5 iterations: a well warm-started step stops there.
+        # The QP is feasible by construction (x and the slacks are free, and u_0's speed
+        # and increment bounds meet because u_prev is clamped into the speed bounds), so a
+        # "primal infeasible" certificate can only be false: at OSQP's default 1e-4 it was
+        # issued on 3 of 1500 steps of the benchmark's loop with joints moving through the
+        # horizon (steps that solve in 170-480 iterations); at 1e-8 those steps solve.
         solver.setup(
             self._P,
             np.zeros(3 * N),
@@ -125,6 +130,7 @@ class LtvMpc:
             eps_rel=10 * eps,
             scaling=0,
             check_dualgap=False,
+            eps_prim_inf=1e-8,
             max_iter=max_iter,
             warm_starting=True,
             polishing=False,
