@@ -38,7 +38,22 @@ that session's machine ran the interpreter about 2.2× slower than the fifth's (
 21.0 s against 9.7 s, its same-run baseline 22.2 s against 10.2 s, the MPC benchmark's
 CVXPY and do-mpc baselines 1.9× and 2.5× slower), so figures compare across days only by
 their ratio to the reference loop in the stamp (recorded from then on) or to a baseline
-of the same run."""
+of the same run. On 2026-12-13 (the eighth session) the plant, route, wind and the MPC's
+Python did the same arithmetic with fewer lookups (bit for bit the same runs): eight
+alternating 600 s demo runs against the code before took 2.95–3.61 s against
+3.22–3.73 s (median 3.16 against 3.46 s, about 8 % faster). That machine's speed moved by
+15–40 % within the hour: before the change the hour took 18.6–21.2 s (reference loop
+88–97 ms), after it 19.0 s (189×, reference loop 78.7 ms) and 22.2 s (162×, 106 ms, the
+run recorded here), so the ≥ 200× goal is not met on that machine kind.
+Of the hour, OSQP's solves were about 36 %, the plant 30 %, the stack's and the MPC's
+Python 25 %. The hour runs without the leader's plan, so β never changes in it: its 26
+iterations a solve (median 20, against 5 in the MPC benchmark's noise-free loop) come
+from each step's new estimate, not from refactorisations. Replaying its 5131 solves of
+the first 20 minutes: 1 cm of noise on x0 alone takes a noise-free loop from 5 to 20
+iterations; states re-simulated from the new x0 in the warm start gave 22.7, a
+first-order correction of the warm start for the change of x0 23.6, fixed ρ 0.02–10
+40–770 (adaptive ρ stays), over-relaxation 1.2 or 1.4 gave 20.8 or 21.4, but 1.4 took
+the `paper` run with its plan from 102 to 111 iterations a solve, so OSQP's 1.6 stays."""
 
 SIM_S = 3600.0
 

@@ -61,10 +61,10 @@ loop (from then on) says which kind of machine a figure comes from. With β chan
 step the 43 iterations a step are not OSQP's settings: in that loop adaptive ρ off took
 3293, an adaptive-ρ interval of 25, ρ = 1 or 0.01 43, over-relaxation 1.8 72; without
 the shifted duals it took 253, without any warm start 160. In the eighth session that loop
-turned out to report 3 of its 1500 solves "primal infeasible" (steps 832-834, the robot
+turned out to report 3 of its 1500 solves "primal infeasible" (steps 832–834, the robot
 2.5 m behind its band while joints moved through the horizon): false certificates, since
 the QP is feasible by construction; at `eps_prim_inf` 1e-8 instead of OSQP's 1e-4 they
-solve (in 170-480 iterations), the loop's mean iterations unchanged (43.6 against 43.7).
+solve (in 170–480 iterations), the loop's mean iterations unchanged (43.6 against 43.7).
 `ours_failed_solves` and `ours_beta_varying_failed_solves` count the solves that failed
 and took the fallback (from then on)."""
 
