@@ -242,9 +242,7 @@ class LtvMpc:
         alpha = self._over_horizon("alpha", alpha)
         beta = self._over_horizon("beta", beta)
         u_prev = min(max(u_prev, self.v_min), self.v_max)
-        # Byte comparison: an order of magnitude cheaper than elementwise == and .all()
-        # on every step, and it only ever errs towards a (harmless) refactorisation.
-        if alpha.tobytes() != self._alpha.tobytes() or beta.tobytes() != self._beta.tobytes():
+        if not ((alpha == self._alpha).all() and (beta == self._beta).all()):
             self._alpha[:], self._beta[:] = alpha, beta
             self._set_matrices(alpha, beta)
             self._solver.update_data_mat(P_x=self._P.data, P_i=None, A_x=self._A.data, A_i=None)
