@@ -14,9 +14,10 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from playwright.sync_api import sync_playwright
+from playwright.sync_api import expect, sync_playwright
 
 from tests.utils.backend_process import BackendProcess, free_port
+from tests.utils.dashboard_page import dashboard_page
 from tests.utils.robot_process import RobotProcess
 
 FRONTEND = Path(__file__).resolve().parents[2] / "frontend"
@@ -80,17 +81,8 @@ def browser():
 
 @pytest.fixture
 def page(browser, backend):
-    """A dashboard page signed in through the URL fragment, as the demo's link does.
-
-    The Viser iframe is not loaded: software WebGL on two cores would slow every
-    other check; the 3D view has its own tests and the iframe's URL is checked.
-    """
-    context = browser.new_context(viewport={"width": 1600, "height": 1000})
-    context.route(f"http://127.0.0.1:{backend.viser_port}/**", lambda route: route.abort())
-    page = context.new_page()
-    errors: list[str] = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    page.goto(f"{backend.url}/#token={backend.operator_token}")
-    yield page
-    context.close()
-    assert not errors, f"the dashboard threw: {errors}"
+    """A dashboard that has heard of both robots: the tests command a loaded console.
+    (Under load the live link's first frame can come after a test's first click.)"""
+    with dashboard_page(browser, backend) as page:
+        expect(page.locator("article.robot-card")).to_have_count(2, timeout=15_000)
+        yield page

@@ -14,6 +14,8 @@ import httpx
 import pytest
 from playwright.sync_api import expect
 
+from tests.utils.dashboard_page import dashboard_page
+
 pytestmark = pytest.mark.browser
 
 CARD = "article.robot-card[data-robot='sim-1']"
@@ -214,6 +216,25 @@ def test_stopping_the_session_ends_it_with_a_link_to_its_archive_report(page, ba
     expect(row).to_be_visible()
     expect(row).not_to_contain_text("running")
     expect(page.locator("#archive-measurements table")).to_be_visible()
+
+
+def test_an_estop_before_the_console_knows_its_robots_still_stops_every_robot(browser, backend):
+    # The live link is held silent: no robot card, nothing in the console's store. The
+    # E-STOP asks the backend for its fleet instead of stopping none.
+    with dashboard_page(browser, backend, hold_live_link=True) as page:
+        expect(page.locator("#command-acks")).to_be_attached()
+        expect(page.locator("article.robot-card")).to_have_count(0)
+        page.click("#estop")
+        acks = page.locator("#command-acks .ack[data-ack='accepted']")
+        expect(acks.filter(has_text="sim-1 estop: accepted")).to_have_count(1)
+        expect(acks.filter(has_text="sim-2 estop: accepted")).to_have_count(1)
+    deadline = time.monotonic() + 10.0
+    latched: dict[str, bool] = {}
+    while time.monotonic() < deadline and not all(latched.values() or [False]):
+        robots = httpx.get(f"{backend.url}/api/robots").json()
+        latched = {r["robot_id"]: bool((r["telemetry"] or {}).get("estop_latched")) for r in robots}
+        time.sleep(0.2)
+    assert latched == {"sim-1": True, "sim-2": True}
 
 
 def test_link_state_shows_a_lost_backend_and_reconnects_by_itself(page, backend):

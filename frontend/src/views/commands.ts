@@ -1,7 +1,7 @@
 // Command panel of the selected robot, and the E-STOP that is always on screen.
 // Every button shows the robot's ack: accepted, or refused with its reason.
 import { api, ApiError } from "../api";
-import type { CommandBody } from "../backend-types";
+import type { CommandBody, RobotStatus } from "../backend-types";
 import type { MotionParams } from "../contract.gen";
 import { h } from "../dom";
 import { parseChainage } from "../format";
@@ -176,15 +176,27 @@ export function renderCommandTarget(): void {
 
 /** The big E-STOP: never disabled; stops every robot this console commands, in parallel. */
 export function buildEstop(button: HTMLButtonElement, acks: () => HTMLElement): void {
-  button.addEventListener("click", () => {
-    const robots = [...store.robots.keys()];
-    const box = acks();
-    if (robots.length === 0) {
-      showAck(box, "error", "E-STOP: no robot known to this console");
+  button.addEventListener("click", () => void estopAll(acks()));
+}
+
+async function estopAll(box: HTMLElement): Promise<void> {
+  let robots = [...store.robots.keys()];
+  if (robots.length === 0) {
+    // The live link has not brought the fleet yet (a page just opened, the link
+    // reconnecting): ask the backend which robots it commands instead of stopping none.
+    try {
+      robots = (await api.get<RobotStatus[]>("/api/robots")).map((r) => r.robot_id);
+    } catch (err) {
+      const message = err instanceof ApiError ? err.message : String(err);
+      showAck(box, "error", `E-STOP: not delivered — the robot list: ${message}`);
       return;
     }
-    for (const id of robots) {
-      void sendCommand(id, { type: "estop", reason: "operator E-STOP (dashboard)" }, box);
-    }
-  });
+  }
+  if (robots.length === 0) {
+    showAck(box, "error", "E-STOP: no robot known to this console");
+    return;
+  }
+  for (const id of robots) {
+    void sendCommand(id, { type: "estop", reason: "operator E-STOP (dashboard)" }, box);
+  }
 }
