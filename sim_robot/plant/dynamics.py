@@ -184,28 +184,28 @@ class RobotDynamics:
         v_start = self.speed_mps
         end = self.t_s + dt_s
         while self.t_s < end - 1e-12:
-            # Each axle's next step is looked up once a sub-step: it sets the sub-step's
-            # length and then its forces (the chainage does not move in between).
-            front, rear = self.axle_positions()
-            ramps = self._ramp(front), self._ramp(rear)
-            h = self._substep(ramps)
+            # The axles and their next steps are worked out once a sub-step: they set the
+            # sub-step's length and then its forces (the chainage does not move in between).
+            axles = self.axle_positions()
+            ramps = self._ramp(axles[0]), self._ramp(axles[1])
+            h = self._substep(axles, ramps)
             if h < self.p.coarse_step_s:
                 self.fine_steps += 1
             h = min(h, end - self.t_s)
             self.substeps += 1
-            self._advance(speed_cmd, torque_enabled, brake, h, ramps)
+            self._advance(speed_cmd, torque_enabled, brake, h, axles, ramps)
             self.t_s += h
         self.t_s = round(end, 9)
         self.mean_accel_mps2 = (self.speed_mps - v_start) / dt_s
 
-    def _substep(self, ramps) -> float:
+    def _substep(self, axles, ramps) -> float:
         """Fine on a step's arc; elsewhere coarse, shortened to land just short of an edge."""
         p, v = self.p, self.speed_mps
         if v == 0.0:
             return p.coarse_step_s
         reach = abs(v) * p.coarse_step_s + 0.003
         h = p.coarse_step_s
-        for axle, (slope, _x0, gap, i) in zip(self.axle_positions(), ramps, strict=True):
+        for axle, (slope, _x0, gap, i) in zip(axles, ramps, strict=True):
             if slope > 0.0:
                 return p.fine_step_s
             if v < 0.0:
@@ -214,7 +214,7 @@ class RobotDynamics:
                 h = min(h, max(p.fine_step_s, (gap - 0.0005) / abs(v)))
         return h
 
-    def _advance(self, cmd: float, enabled: bool, brake: bool, dt: float, ramps) -> None:
+    def _advance(self, cmd: float, enabled: bool, brake: bool, dt: float, axles, ramps) -> None:
         p, v = self.p, self.speed_mps
         m, r = self._mass_kg, p.wheel_radius_m
         s = self.chainage_m
@@ -227,7 +227,7 @@ class RobotDynamics:
         N_hub = self._N_hub * cos_b
         G_axle = 0.5 * G * cos_b
 
-        front, rear = self.axle_positions()
+        front, rear = axles
         (ramp_f, x0_f, gap_f, next_f), (ramp_r, x0_r, gap_r, next_r) = ramps
         corner_f = v == 0.0 and gap_f < _CORNER_M
         corner_r = v == 0.0 and gap_r < _CORNER_M
