@@ -94,16 +94,23 @@ def test_a_refused_command_shows_the_robots_reason(page):
     )
 
 
-def wait_for_standstill(backend, robot_id: str = "sim-1", timeout_s: float = 15.0) -> None:
-    """Until the robot's own standstill (|v| < 1 mm/s), which the card rounds to 0.00."""
+def wait_for_telemetry(backend, robot_id: str, holds, what: str, timeout_s: float = 15.0):
+    """Until the robot's own telemetry, as the backend has it, ``holds``."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         robots = httpx.get(f"{backend.url}/api/robots").json()
         telemetry = next(r["telemetry"] for r in robots if r["robot_id"] == robot_id)
-        if telemetry and abs(telemetry["speed_mps"]) < 1e-3:
+        if telemetry and holds(telemetry):
             return
         time.sleep(0.2)
-    raise AssertionError(f"{robot_id} did not come to a standstill in {timeout_s} s")
+    raise AssertionError(f"{robot_id} did not {what} in {timeout_s} s")
+
+
+def wait_for_standstill(backend, robot_id: str = "sim-1") -> None:
+    """Until the robot's own standstill (|v| < 1 mm/s), which the card rounds to 0.00."""
+    wait_for_telemetry(
+        backend, robot_id, lambda t: abs(t["speed_mps"]) < 1e-3, "come to a standstill"
+    )
 
 
 def test_reset_estop_releases_the_latch_and_resume_tracks_again(page, backend):
@@ -228,13 +235,10 @@ def test_an_estop_before_the_console_knows_its_robots_still_stops_every_robot(br
         acks = page.locator("#command-acks .ack[data-ack='accepted']")
         expect(acks.filter(has_text="sim-1 estop: accepted")).to_have_count(1)
         expect(acks.filter(has_text="sim-2 estop: accepted")).to_have_count(1)
-    deadline = time.monotonic() + 10.0
-    latched: dict[str, bool] = {}
-    while time.monotonic() < deadline and not all(latched.values() or [False]):
-        robots = httpx.get(f"{backend.url}/api/robots").json()
-        latched = {r["robot_id"]: bool((r["telemetry"] or {}).get("estop_latched")) for r in robots}
-        time.sleep(0.2)
-    assert latched == {"sim-1": True, "sim-2": True}
+    fleet = {r["robot_id"] for r in httpx.get(f"{backend.url}/api/robots").json()}
+    assert fleet == {"sim-1", "sim-2"}
+    for robot_id in sorted(fleet):
+        wait_for_telemetry(backend, robot_id, lambda t: t.get("estop_latched"), "latch the e-stop")
 
 
 def test_link_state_shows_a_lost_backend_and_reconnects_by_itself(page, backend):
