@@ -23,7 +23,7 @@ from sqlalchemy import Engine, select, text
 
 import inspection_db as db
 from backend.bad_frames import BadFrame
-from backend.console_alarms import link_alarm
+from backend.console_alarms import event_alarm
 from backend.console_events import console_frame, refusal_alarms
 from backend.json_rows import jsonable as _jsonable
 from backend.person import Person
@@ -142,6 +142,10 @@ class Archive:
         if latest is None:
             return None, 0
         return latest[1], db.last_committed_seq(self.engine, robot_id, latest[1])
+
+    async def last_seq(self, robot_id: str, boot_id: str) -> int:
+        """The highest seq of the boot the archive has committed (0: none)."""
+        return await self._read(db.last_committed_seq, self.engine, robot_id, boot_id)
 
     async def ingest(self, robot_id: str, batch: list[StreamItem]) -> IngestOutcome:
         """Commit a batch of durable frames (bad ones as rejections); close sessions the
@@ -284,7 +288,7 @@ class Archive:
     def _console_event(self, robot_id: str, key: str, fields: dict[str, Any]) -> dict[str, Any]:
         stored = db.record_console_event(self.engine, robot_id=robot_id, key=key, **fields)
         row = stored.row
-        link_alarm(self.engine, robot_id, row.event, row.message, row.session_id)
+        event_alarm(self.engine, robot_id, row.event, row.message, row.session_id, row.data)
         return console_frame(key, row)
 
     # -- the engineer's queries ----------------------------------------------------------------

@@ -12,6 +12,8 @@ acknowledged once for everyone and kept in the history like the robots' own.
   (``inspection_db.alarm_events``).
 - ``estop_not_delivered``: an e-stop that did not reach its robot; the next e-stop that
   reaches the robot clears it (from then on the robot's own ``estop`` alarm stands).
+- ``seq_gap`` keyed by boot: a robot's durable seqs skipped numbers (``backend.stream_order``);
+  only a person can tell whether envelopes were lost, so only acknowledging ends it.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ __all__ = [
     "RECORDS_REJECTED",
     "estop_delivered",
     "estop_not_delivered_alarm",
-    "link_alarm",
+    "event_alarm",
     "refusal_alarm",
 ]
 
@@ -34,12 +36,20 @@ ESTOP_NOT_DELIVERED = "estop_not_delivered"
 _LINK_KINDS = ("link_stale", "link_lost")
 
 
-def link_alarm(
-    engine: Engine, robot_id: str, event: str, message: str, session_id: str | None
+def event_alarm(
+    engine: Engine,
+    robot_id: str,
+    event: str,
+    message: str,
+    session_id: str | None,
+    data: dict | None,
 ) -> None:
-    """Raise or clear the link alarms a link event (``link_stale``, ``link_lost``,
-    ``link_restored``) stands for."""
-    if event == "link_stale":
+    """Raise or clear the shared alarms a console event stands for: the link's
+    (``link_stale``, ``link_lost``, ``link_restored``) and ``seq_gap``."""
+    if event == "seq_gap":
+        key = str((data or {}).get("boot_id", ""))[:64]
+        db.raise_alarm(engine, "seq_gap", robot_id, session_id, key, message)
+    elif event == "link_stale":
         db.raise_alarm(engine, "link_stale", robot_id, session_id, "", message, severity="warning")
     elif event == "link_lost":
         db.raise_alarm(engine, "link_lost", robot_id, session_id, "", message)

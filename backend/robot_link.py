@@ -26,8 +26,10 @@ again (the session the robot reports running is the session the archive shows ru
 
 No frame can stop the stream: a durable frame that is not a valid envelope (a
 :class:`~backend.bad_frames.BadFrame`) is committed with the batch as a rejection,
-acked like the rest if it carries a valid boot and seq, and the stream goes on; a
-bad telemetry frame is only logged (telemetry is live and never replayed).
+acked like the rest if it carries a valid boot and the boot's next seq
+(:mod:`backend.stream_order`: an ack deletes what lies below it on the robot), and the stream
+goes on; a bad telemetry frame is only logged (telemetry is live and never replayed). A gap
+in a boot's seqs is raised as a ``seq_gap`` alarm.
 """
 
 from __future__ import annotations
@@ -47,6 +49,7 @@ from backend.leader_advisory import Advisory, LeaderAdvisor
 from backend.link_state import LinkState, LinkTransition, LinkWatch
 from backend.live_hub import LiveHub
 from backend.robot_transport import RobotStream, RobotTransport
+from backend.stream_order import SeqGap, StreamOrder
 from backend.telemetry_track import TelemetryTrack
 from robot_api import (
     Ack,
@@ -84,6 +87,7 @@ class ArchiveSink(Protocol):
     """The part of the archive the link writes to (see :mod:`backend.archive`)."""
 
     async def resume_point(self, robot_id: str) -> tuple[str | None, int]: ...
+    async def last_seq(self, robot_id: str, boot_id: str) -> int: ...
     async def ingest(self, robot_id: str, batch: list[StreamItem]) -> IngestOutcome: ...
     async def record_telemetry(self, robot_id: str, samples: list[TelemetryEnvelope]) -> None: ...
     async def console_event(self, robot_id: str, key: str, **fields: Any) -> dict[str, Any]: ...
@@ -307,11 +311,11 @@ class RobotLink:
                 self.status.connected = True
                 self.status.last_error = None
                 self._publish_link()
-                await self._pump(stream)
+                await self._pump(stream, StreamOrder(boot_id, since))
         finally:
             await self._flush_telemetry()
 
-    async def _pump(self, stream: RobotStream) -> None:
+    async def _pump(self, stream: RobotStream, order: StreamOrder) -> None:
         frames = aiter(stream)
         pending: list[StreamItem] = []
         deadline: float | None = None
@@ -334,7 +338,7 @@ class RobotLink:
                     elif isinstance(envelope, BadFrame) and not envelope.durable:
                         self._on_bad_telemetry(envelope)
                     else:
-                        pending.append(envelope)
+                        pending.append(await self._in_order(order, envelope))
                         deadline = deadline or time.monotonic() + self._flush_s
                     await self._frame_arrived(telemetry=telemetry is not None)
                 if pending and (len(pending) >= self._batch_max or time.monotonic() >= deadline):
@@ -352,6 +356,33 @@ class RobotLink:
                 next_frame.cancel()
         if pending:
             await self._commit(stream, pending)
+
+    async def _in_order(self, order: StreamOrder, item: StreamItem) -> StreamItem:
+        """The durable frame as it may be stored and acked (:mod:`backend.stream_order`)."""
+        boot = item.boot_id
+        if boot is not None and item.seq is not None and not order.knows(boot):
+            order.learn(boot, await self._archive.last_seq(self.robot_id, boot))
+        placed, gap = order.place(item)
+        if gap is not None:
+            await self._seq_gap(gap)
+        return placed
+
+    async def _seq_gap(self, gap: SeqGap) -> None:
+        skipped = gap.got - gap.expected
+        frame = await self._archive.console_event(
+            self.robot_id,
+            f"seq_gap:{gap.boot_id}",
+            event="seq_gap",
+            severity="alarm",
+            message=(
+                f"{self.robot_id} numbered an envelope {gap.got} where {gap.expected} was next "
+                f"(boot {gap.boot_id}): {skipped} seq{'s' if skipped > 1 else ''} skipped, "
+                "which robot API §5.1 forbids; envelopes may be lost on the robot"
+            ),
+            data={"boot_id": gap.boot_id, "expected": gap.expected, "got": gap.got},
+            session_id=self.reported_session,
+        )
+        self._hub.publish(frame)
 
     def _on_telemetry(self, envelope: TelemetryEnvelope) -> None:
         # Telemetry is live only, so its boot is the robot's current one; a replayed event

@@ -19,7 +19,7 @@ from sqlalchemy import create_engine, text
 import inspection_db as db
 from tests.utils.archives import ENGINES, archive_url, seed_session
 from tests.utils.backend_process import BackendProcess
-from tests.utils.console import robot_status, wait_for
+from tests.utils.console import robot_status, shared_alarms, wait_for
 from tests.utils.scripted_robot import OutboxFrame, ScriptedRobot
 
 BOOT = "b1"
@@ -221,5 +221,53 @@ def test_an_unkeyed_last_frame_stays_on_the_robot_and_is_stored_once(tmp_path, d
         assert len(robot.connections()) == 2
         assert robot.acks() == [(BOOT, 1)], "nothing can ack the unkeyed frame by itself"
     assert archive_rows(database_url, unkeyed) == [(1,)]
-    (message,) = archive_rows(database_url, "select message from events")[0]
+    (message,) = archive_rows(
+        database_url, "select message from events where event = 'record_rejected'"
+    )[0]
     assert message.startswith("frame: Invalid JSON: expected value at line 1 column 1")
+
+
+def test_a_bad_frame_claiming_a_far_seq_is_not_acked_past_what_the_robot_holds(
+    tmp_path, database_url
+):
+    """Outbox seq 3 is a damaged frame that says seq 10^12: acking that would delete the
+    robot's envelopes 4 and 5 before they were sent. It is kept unkeyed; 4 acks it."""
+    far = 10**12
+    frames = [OutboxFrame(BOOT, s, json.dumps(record(s))) for s in (1, 2)]
+    frames.append(OutboxFrame(BOOT, 3, written(record(far, value=NAN), "NaN")))
+    frames += [OutboxFrame(BOOT, s, json.dumps(event(s))) for s in (4, 5)]
+    with ScriptedRobot(tmp_path / "robot", frames) as robot:
+        robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
+        with BackendProcess(tmp_path / "backend", robots=robots, database_url=database_url) as be:
+            wait_for(lambda: (BOOT, 5) in robot.acks(), what="the ack of the last frame")
+            assert robot_status(be)["connected"]
+    assert max(seq for _boot, seq in robot.acks()) == 5, robot.acks()
+    keyed = archive_rows(
+        database_url,
+        f"select seq from measurements union all select seq from events "
+        f"where boot_id = '{BOOT}' order by seq",
+    )
+    assert keyed == [(1,), (2,), (4,), (5,)]
+    (rejection,) = archive_rows(
+        database_url, "select boot_id, message from events where event = 'record_rejected'"
+    )
+    assert rejection[0] == db.UNKEYED_BOOT
+    assert f"its seq {far} is not the next of boot {BOOT} (3)" in rejection[1]
+
+
+def test_a_gap_in_a_boots_seqs_is_stored_acked_and_raised_once_as_an_alarm(tmp_path, database_url):
+    frames = [OutboxFrame(BOOT, s, json.dumps(event(s))) for s in (1, 2, 5, 6, 9)]
+    with ScriptedRobot(tmp_path / "robot", frames) as robot:
+        robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
+        with BackendProcess(tmp_path / "backend", robots=robots, database_url=database_url) as be:
+            wait_for(lambda: (BOOT, 9) in robot.acks(), what="the ack of the last frame")
+            alarms = shared_alarms(be, live="true")
+    stored = archive_rows(database_url, f"select seq from events where boot_id = '{BOOT}'")
+    assert sorted(s for (s,) in stored) == [1, 2, 5, 6, 9]
+    gaps = archive_rows(
+        database_url, "select severity, message, data from events where event = 'seq_gap'"
+    )
+    assert len(gaps) == 1, "one alarm per boot, however many gaps"
+    severity, message, _data = gaps[0]
+    assert severity == "alarm" and "numbered an envelope 5 where 3 was next" in message
+    assert [a["kind"] for a in alarms if a["robot_id"] == "R1"] == ["seq_gap"], alarms

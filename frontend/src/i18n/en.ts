@@ -205,6 +205,7 @@ export const en = {
   "event.records_rejected": "records rejected",
   "event.link_stale": "link stale",
   "event.link_lost": "link lost",
+  "event.seq_gap": "seq numbers skipped",
   "event.link_restored": "link restored",
   "event.defect": "defect",
   "event.estop_not_delivered": "e-stop not delivered",

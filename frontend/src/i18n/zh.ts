@@ -206,6 +206,7 @@ export const zh: Catalogue = {
   "event.records_rejected": "记录被拒",
   "event.link_stale": "连接迟滞",
   "event.link_lost": "连接丢失",
+  "event.seq_gap": "序号跳号",
   "event.link_restored": "连接恢复",
   "event.defect": "缺陷",
   "event.estop_not_delivered": "急停未送达",
