@@ -17,6 +17,7 @@ import statistics
 import tempfile
 import threading
 import time
+from collections import Counter
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -146,6 +147,8 @@ class _Operator:
         self._stopping: set[str] = set()
         self.sessions = 0
         self.refusals: list[str] = []
+        self.refusal_codes: Counter[str] = Counter()
+        """Refusals by command and the robot's ``reason_code`` (``http_N``: the console's)."""
         self.errors: list[str] = []
 
     def _command(self, robot_id: str, body: dict[str, Any]) -> dict[str, Any] | None:
@@ -156,6 +159,9 @@ class _Operator:
             return None
         if reply.status_code != 200 or reply.json()["ack"]["status"] != "accepted":
             self.refusals.append(reply.text[:200])
+            ack = reply.json().get("ack") if reply.status_code == 200 else None
+            code = ack.get("reason_code") if ack else f"http_{reply.status_code}"
+            self.refusal_codes[f"{body['type']}:{code}"] += 1
             return None
         return reply.json()
 
@@ -299,6 +305,7 @@ def run(options: argparse.Namespace) -> dict:
         "sessions": operator.sessions,
         "session_refusals": len(operator.refusals),
         "first_refusal": operator.refusals[0][:120] if operator.refusals else "",
+        "refusals_by_code": dict(sorted(operator.refusal_codes.items())),
         "command_errors": len(operator.errors),
         "live_clients": options.clients,
         "live_frames_per_client_min": min(frames),
