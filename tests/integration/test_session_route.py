@@ -77,3 +77,53 @@ def test_a_session_ends_at_its_length_on_its_own_and_nothing_it_sent_is_refused(
     assert session["status"] == "completed"
     assert session["measurements"] > 20 and session["rejected_records"] == 0
     assert 0.0 <= session["chainage_min_m"] <= session["chainage_max_m"] <= 12.0
+
+
+def _archived(backend, session_id: str) -> list[tuple]:
+    """Every archived measurement of the session, page by page: what it measured, where."""
+    rows, after = [], None
+    while True:
+        params = {"limit": 1000} | ({"after": after} if after else {})
+        page = httpx.get(
+            f"{backend.url}/api/sessions/{session_id}/measurements",
+            params=params,
+            headers=backend.auth,
+            timeout=5,
+        ).json()
+        rows += [(m["kind"], m["value"], m["chainage_m"], m["post_number"], m["verdict"])
+                 for m in page["data"]]  # fmt: skip
+        if page["next"] is None:
+            return rows
+        after = page["next"]
+
+
+def _inspected(backend, route: dict) -> tuple[dict, list[tuple]]:
+    reply = command(backend, {"type": "start_session", "route": route})
+    assert reply.json()["ack"]["status"] == "accepted", reply.text
+    session_id = reply.json()["session_id"]
+    _ended(backend, session_id)
+    session = wait_for(
+        lambda: (s := _session(backend, session_id))["status"] != "running" and s,
+        what="the archive's session closed",
+    )
+    assert session["status"] == "completed", session
+    return session, _archived(backend, session_id)
+
+
+def test_two_stretches_give_different_archives_and_the_same_stretch_the_same(backend):
+    """Issue 16's first finding: K12+000, K12+400 and K13+000 down archived one guardrail."""
+    k12, first = _inspected(backend, SHORT)
+    _, again = _inspected(backend, SHORT)
+    _, k12_4 = _inspected(backend, SHORT | {"start_chainage_m": 12400.0})
+    k13, down = _inspected(backend, SHORT | {"start_chainage_m": 13000.0, "direction": "down"})
+    assert first and first == again  # the same stretch: the same archive, reading by reading
+
+    def plates(rows: list[tuple]) -> tuple:
+        return tuple(value for kind, value, *_ in rows if kind == "plate_thickness")
+
+    assert len({plates(first), plates(k12_4), plates(down)}) == 3
+    assert (k12["route"]["chainage_origin_m"], k13["route"]["chainage_origin_m"]) == (
+        12000.0,
+        13000.0,
+    )
+    assert k13["end_chainage_m"] < 13000.0  # down the road from its start
