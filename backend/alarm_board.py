@@ -24,9 +24,12 @@ from backend.archive import Archive
 from backend.json_rows import jsonable
 from backend.live_hub import LiveHub
 
-__all__ = ["AlarmBoard"]
+__all__ = ["SNAPSHOT_ALARMS", "AlarmBoard"]
 
 log = logging.getLogger("backend.alarms")
+
+SNAPSHOT_ALARMS = 1000
+"""Live alarms a dashboard's snapshot carries at most; it names the cursor of the rest."""
 
 
 class AlarmBoard:
@@ -91,10 +94,14 @@ class AlarmBoard:
         self._wake.set()
         return jsonable(row)
 
-    async def live(self) -> list[dict[str, Any]]:
-        """The alarms not cleared, newest first: what a dashboard shows as it connects."""
-        page = await self._archive.read(db.list_alarms, self._archive.engine, live=True, limit=1000)
-        return jsonable(page.items)
+    async def live(self) -> tuple[list[dict[str, Any]], int | None]:
+        """The alarms not cleared, newest first: what a dashboard shows as it connects; at
+        most :data:`SNAPSHOT_ALARMS`, with the ``before`` of the rest (``GET /api/alarms
+        ?live=true``) when there are more, else None."""
+        page = await self._archive.read(
+            db.list_alarms, self._archive.engine, live=True, limit=SNAPSHOT_ALARMS
+        )
+        return jsonable(page.items), page.next_before_id
 
     async def _follow(self) -> None:
         failing = False

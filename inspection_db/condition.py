@@ -155,6 +155,10 @@ class ConditionStrip:
     assets: int
     series: list[StripSeries]
     worst: list[RankedAsset]
+    """The first ``worst`` of the ranked assets, worst first."""
+    ranked: int
+    """How many assets were ranked (those failing within ``fails_within_months`` only,
+    when given): more than ``len(worst)`` when the list was cut at ``worst``."""
 
 
 def _limits(rules: BoundRules, kind: str) -> list[Limit]:
@@ -255,7 +259,7 @@ def condition_strip(
     with engine.connect() as conn:
         session = _strip_session(conn, *span, session_id)
         if session is None:
-            return ConditionStrip(*span, None, None, 0, [], [])
+            return ConditionStrip(*span, None, None, 0, [], [], 0)
         rules = _session_rules(conn, session[0])
         points = _points(conn, session[0], *span)
         sums = stretch_trends(conn, *span)
@@ -270,7 +274,9 @@ def condition_strip(
             r for r in ranked if r.failing_now or (r.fails_at is not None and r.fails_at <= horizon)
         ]
     assets = len({p.asset_id for s in series for p in s.points})
-    return ConditionStrip(*span, session[0], session[1], assets, series, ranked[:worst])
+    return ConditionStrip(
+        *span, session[0], session[1], assets, series, ranked[:worst], len(ranked)
+    )
 
 
 def _strip_session(

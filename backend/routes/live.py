@@ -28,8 +28,10 @@ async def live(ws: WebSocket, _viewer: Viewer) -> None:
 
 
 async def _relay(ws: WebSocket, queue: asyncio.Queue[str]) -> None:
-    alarms = await ws.app.state.alarms.live()
-    snapshot = {"type": "snapshot", "robots": ws.app.state.fleet.statuses(), "alarms": alarms}
+    alarms, more = await ws.app.state.alarms.live()
+    robots = ws.app.state.fleet.statuses()
+    # ``alarms_next``: not every live alarm fitted; the rest page from GET /api/alarms.
+    snapshot = {"type": "snapshot", "robots": robots, "alarms": alarms, "alarms_next": more}
     await ws.send_json(snapshot)
     closed = asyncio.ensure_future(_wait_closed(ws))
     lapsed = asyncio.ensure_future(until_signed_out(ws))

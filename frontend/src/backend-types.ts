@@ -38,7 +38,7 @@ export interface RobotStatus {
 
 export type LiveFrame =
   /** `alarms`: the shared alarms not cleared, newest first. */
-  | { type: "snapshot"; robots: RobotStatus[]; alarms?: AlarmRow[] }
+  | { type: "snapshot"; robots: RobotStatus[]; alarms?: AlarmRow[]; alarms_next?: number | null }
   /** A shared alarm raised, repeated, acknowledged or cleared (backend/alarm_board.py). */
   | { type: "alarm"; alarm: AlarmRow }
   | { type: "telemetry"; robot_id: string; t: string; data: Telemetry }

@@ -74,6 +74,8 @@ export interface ConditionStrip {
   assets: number;
   series: StripSeries[];
   worst: RankedAsset[];
+  /** How many assets were ranked: more than `worst.length` when the list was cut. */
+  ranked: number;
 }
 
 export interface InspectionPoint {

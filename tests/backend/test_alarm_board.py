@@ -11,6 +11,8 @@ import httpx
 import pytest
 from websockets.asyncio.client import connect
 
+import inspection_db as db
+from backend.alarm_board import SNAPSHOT_ALARMS
 from tests.utils.backend_process import BackendProcess
 from tests.utils.console import robot_status, shared_alarms, wait_for
 from tests.utils.robot_process import RobotProcess
@@ -129,3 +131,27 @@ def test_alarm_acknowledgement_needs_an_operator(console):
     assert httpx.post(url, json={}, headers=console.auth_as("viewer")).status_code == 403
     unknown = httpx.post(f"{console.url}/api/alarms/999/acknowledge", json={}, headers=console.auth)
     assert (unknown.status_code, unknown.json()["detail"]) == (404, "no alarm with id 999")
+
+
+def test_a_snapshot_with_more_live_alarms_than_it_carries_names_the_page_of_the_rest(tmp_path):
+    """No silent caps (issue 16, item 7): the live link's snapshot says where the rest are."""
+    url = f"sqlite:///{tmp_path / 'archive.sqlite'}"
+    engine = db.make_engine(url)
+    try:
+        db.upgrade(engine)
+        for n in range(SNAPSHOT_ALARMS + 2):
+            db.raise_alarm(engine, "link_lost", f"R{n}", None, "", f"no frame from R{n}")
+    finally:
+        engine.dispose()
+    with BackendProcess(tmp_path / "backend", robots=[], database_url=url) as backend:
+        live = backend.url.replace("http", "ws") + "/api/live"
+
+        async def snapshot() -> dict:
+            async with connect(live, additional_headers=backend.auth_as("viewer")) as ws:
+                return json.loads(await ws.recv())
+
+        first = asyncio.run(snapshot())
+        assert len(first["alarms"]) == SNAPSHOT_ALARMS and first["alarms_next"] is not None
+        rest = shared_alarms(backend, live="true", before=first["alarms_next"], limit=500)
+        shown = {a["robot_id"] for a in first["alarms"]} | {a["robot_id"] for a in rest}
+        assert shown == {f"R{n}" for n in range(SNAPSHOT_ALARMS + 2)}

@@ -77,6 +77,10 @@ def test_the_condition_strip_ranks_what_fails_and_filters_by_months(backend):
     assert {lim["threshold"] for lim in coating["limits"]} == {61.0, 85.0}
     worst = [(w["chainage_m"], w["kind"], w["failing_now"]) for w in strip["worst"]]
     assert worst == [(1228.0, "coating_thickness", True), (1276.0, "plate_thickness", True)]
+    assert strip["ranked"] >= len(strip["worst"])
+    # A list cut at ``worst`` says so: how many were ranked.
+    top = get(backend, "/api/condition/strip", **params, worst=1).json()
+    assert top["worst"] == strip["worst"][:1] and top["ranked"] == strip["ranked"] > 1
     soon = get(backend, "/api/condition/strip", **params, fails_within_months=6).json()
     assert [w["chainage_m"] for w in soon["worst"]] == [1228.0, 1276.0]
     too_long = get(backend, "/api/condition/strip", **params | {"chainage_max": 99_000})

@@ -113,6 +113,7 @@ export const en = {
   "condition.failingNow": "now",
   "condition.notEnough": "not enough data",
   "condition.noneFailing": "No asset fails, or is projected to, in this window.",
+  "condition.worstCut": "The worst {shown} of {ranked} ranked assets.",
   "condition.pick": "Click an asset for its history.",
   "condition.loading": "Loading…",
   "condition.assetTitle": "{kind} at {highway} {direction} {chainage}",

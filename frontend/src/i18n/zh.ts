@@ -114,6 +114,7 @@ export const zh: Catalogue = {
   "condition.failingNow": "现在",
   "condition.notEnough": "数据不足",
   "condition.noneFailing": "此范围内没有不合格或预计不合格的构件。",
+  "condition.worstCut": "已排序构件 {ranked} 个，显示最差的 {shown} 个。",
   "condition.pick": "点击构件查看其历史。",
   "condition.loading": "加载中…",
   "condition.assetTitle": "{kind}，{highway} {direction} {chainage}",

@@ -94,6 +94,11 @@ export function ConditionView() {
         <div class="condition-lower">
           <section class="panel">
             <h2>{t("condition.worst")}</h2>
+            {strip.ranked > strip.worst.length && (
+              <p class="muted" id="condition-worst-cut">
+                {t("condition.worstCut", { shown: strip.worst.length, ranked: strip.ranked })}
+              </p>
+            )}
             <div class="scroll">
               <table class="grid" id="condition-worst">
                 <HeaderRow keys={WORST_COLUMNS} />
