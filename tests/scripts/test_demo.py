@@ -99,6 +99,10 @@ def test_a_second_demo_start_gives_the_demo_operator_a_new_password(tmp_path):
 KINDS = {"plate_thickness", "coating_thickness", "centre_height", "post_tilt", "post_detected"}
 
 
+SUMMARY_KEYS = {"session_status", "end_cause", "length_m", "measurements_by_kind",
+                "rejected_records", "defects_open", "alarms_raised"}  # fmt: skip
+
+
 def _headless(tmp_path, *extra: str) -> subprocess.CompletedProcess:
     ports = [str(free_port()) for _ in range(2)]
     return subprocess.run(
@@ -113,6 +117,10 @@ def _summary_line(proc: subprocess.CompletedProcess) -> dict:
     lines = proc.stdout.splitlines()
     assert len(lines) == 1, f"expected one JSON line, got {proc.stdout!r}; {proc.stderr[-2000:]}"
     line = json.loads(lines[0])
+    # Issue 16's keys, as it names them; besides them only what says which session it was.
+    assert set(line) - {"session_id", "started_at", "distance_m"} == SUMMARY_KEYS, line
+    assert line["session_status"] in {"completed", "stopped", "aborted"}
+    assert line["end_cause"] in {"route_end", "operator_stop", "estop", "fault", "robot_restart"}
     assert set(line["measurements_by_kind"]) == KINDS
     assert line["length_m"] == 200.0
     for key in ("rejected_records", "defects_open", "alarms_raised"):
@@ -128,6 +136,14 @@ def test_headless_demo_runs_a_whole_session_that_ends_by_itself_at_its_length(tm
     assert line["distance_m"] == pytest.approx(200.0, abs=2.0)
     assert all(n > 0 for n in line["measurements_by_kind"].values()), line  # all five
     assert line["rejected_records"] == 0  # nothing past the stretch's end
+    # The demo shows coating defects too: the thin zinc the demo road has at K12+160.
+    engine = db.make_engine(f"sqlite:///{tmp_path / 'archive.sqlite'}")
+    try:
+        found = db.list_defects(engine, session_id=line["session_id"], limit=1000).items
+    finally:
+        engine.dispose()
+    assert "thin_coating" in {d.kind for d in found}, [d.kind for d in found]
+    assert len([d for d in found if d.state == "open"]) >= line["defects_open"] > 0
 
 
 def test_headless_demo_stops_a_session_still_running_at_its_deadline_and_exits_1(tmp_path):

@@ -109,7 +109,11 @@ def test_a_stop_mid_way_ends_the_session_as_operator_stop_where_it_stood(client)
         assert client.command("start_session", session_id=session_id, route=route).status == (
             "accepted"
         )
-        moved = stream.telemetry_where(lambda p: p.chainage_m > 10.0, timeout_s=60.0).payload
+        # This session's frames only: the first frames of a stream may still show the robot
+        # idle where the module's previous session left it, 24 m along.
+        moved = stream.telemetry_where(
+            lambda p: p.session_id == session_id and p.chainage_m > 10.0, timeout_s=60.0
+        ).payload
         assert client.command("stop").status == "accepted"
         envelopes = stream.collect(lambda es: events_named(es, "session_ended"), timeout_s=30.0)
         stream.ack(envelopes[-1].boot_id, envelopes[-1].seq)
