@@ -87,8 +87,9 @@ def test_refused_records_show_one_alarm_whose_count_follows(page, backend):
     # One line in the event log for all of them, not one a record.
     lines = page.locator("#events li[data-event='records_rejected']")
     expect(lines).to_have_count(1)
+    shown = shown_count()  # before the stop: the session's end clears the alarm from the bar
     command(backend, {"type": "stop"})
     summary = httpx.get(
         f"{backend.url}/api/sessions/short-ui", headers=backend.auth, timeout=5
     ).json()
-    assert summary["rejected_records"] >= shown_count()
+    assert summary["rejected_records"] >= shown
