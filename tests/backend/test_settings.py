@@ -86,3 +86,10 @@ def test_a_robot_listed_twice_is_refused(monkeypatch):
     settings = make(monkeypatch, ROBOTS=json.dumps([robot, robot]))
     with pytest.raises(ValueError, match="robot_id 'R1' is listed twice"):
         Fleet(settings, archive=None, hub=LiveHub())  # type: ignore[arg-type]
+
+
+def test_a_robot_is_lost_after_the_consoles_setting_five_seconds_by_default(monkeypatch):
+    assert make(monkeypatch).link_lost_after_s == 5.0
+    assert make(monkeypatch, LINK_LOST_AFTER_S="12.5").link_lost_after_s == 12.5
+    with pytest.raises(ValidationError, match="link_lost_after_s"):
+        make(monkeypatch, LINK_LOST_AFTER_S="0")

@@ -132,3 +132,23 @@ def test_the_track_is_written_up_to_a_stream_break_and_at_once_after_a_restart(t
         samples = sum(b["samples"] for b in _track(backend, second_id))
         assert samples >= 10  # at once, not once the new clock has caught up
         command(backend, {"type": "stop"})
+
+
+def test_lost_comes_after_the_consoles_setting_when_it_is_not_the_default(tmp_path):
+    with (
+        RobotProcess(tmp_path / "robot", robot_id="R1") as robot,
+        BackendProcess(
+            tmp_path / "backend", robots=one_robot(robot.url, robot.token),
+            extra_env={"GUARDRAIL_LINK_LOST_AFTER_S": "3.5"},
+        ) as backend,
+    ):  # fmt: skip
+        wait_for(lambda: _state(backend) == "live", what="a live link")
+        frozen = time.monotonic()
+        os.kill(robot.pid, signal.SIGSTOP)
+        try:
+            wait_for(lambda: _state(backend) == "lost", timeout_s=10, what="lost")
+            lost_after = time.monotonic() - frozen
+        finally:
+            os.kill(robot.pid, signal.SIGCONT)
+        assert 3.5 - 0.1 <= lost_after < 5.0, lost_after  # the setting's, not the default 5 s
+        wait_for(lambda: _state(backend) == "live", timeout_s=10, what="live again")
