@@ -152,3 +152,25 @@ def test_lost_comes_after_the_consoles_setting_when_it_is_not_the_default(tmp_pa
             os.kill(robot.pid, signal.SIGCONT)
         assert 3.5 - 0.1 <= lost_after < 5.0, lost_after  # the setting's, not the default 5 s
         wait_for(lambda: _state(backend) == "live", timeout_s=10, what="live again")
+
+
+def test_a_robot_sending_telemetry_once_a_second_is_stale_after_three_periods(tmp_path):
+    with (
+        RobotProcess(tmp_path / "robot", robot_id="R1") as robot,
+        BackendProcess(tmp_path / "backend", robots=one_robot(robot.url, robot.token)) as backend,
+        LiveEvents(backend) as live,
+    ):
+        wait_for(lambda: _state(backend) == "live", what="a live link")
+        reply = command(backend, {"type": "set_params", "params": {"telemetry_hz": 1.0}})
+        assert reply.json()["ack"]["status"] == "accepted", reply.text
+        time.sleep(12.0)  # the console measures the period from the gaps between frames
+        os.kill(robot.pid, signal.SIGSTOP)
+        try:
+            wait_for(lambda: _state(backend) == "lost", timeout_s=15, what="lost")
+        finally:
+            os.kill(robot.pid, signal.SIGCONT)
+        wait_for(lambda: _state(backend) == "live", timeout_s=10, what="live again")
+    silent = {f["data"]["event"]: f["data"]["data"]["silent_s"] for f in live.frames}
+    # Stale at three 1 s periods from the last frame, not at 2 s; lost at the setting's 5 s.
+    assert 2.9 <= silent["link_stale"] < 4.0, silent
+    assert 5.0 <= silent["link_lost"] < 6.0, silent
