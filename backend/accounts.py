@@ -15,6 +15,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import math
+import time
 from datetime import UTC, datetime, timedelta
 
 import inspection_db as db
@@ -58,6 +59,12 @@ class Refused(Exception):
         self.status, self.detail, self.retry_after_s = status, detail, retry_after_s
 
 
+_COUNTED_FAILURES = ("wrong password", "unknown name")
+"""The refused sign-ins that count against a name and an address (not a throttled one, nor
+a disabled account's)."""
+_RESTORE_WINDOW_S = 3600.0
+
+
 def why_not_signed_in(person: Person) -> str:
     """What a 401 tells the person, from how their credential failed."""
     return _STALE_DETAIL.get(person.credential, "sign in first")
@@ -75,6 +82,30 @@ class Accounts:
         self.session_ttl = timedelta(seconds=settings.session_ttl_s)
         self.by_name = FailureThrottle(free=5, base_s=5.0, cap_s=300.0)
         self.by_source = FailureThrottle(free=20, base_s=5.0, cap_s=300.0)
+
+    async def restore_throttles(self) -> int:
+        """Replay the audit's recent sign-ins into the throttles, so that a restart does not
+        forgive a guesser; the number of failures replayed. The last
+        ``_RESTORE_WINDOW_S`` is enough: past a dozen failures in a row the wait is at its
+        cap anyway. A name that is no account was audited without the name: only its
+        source address is throttled again (there is no account to guess into)."""
+        wall, mono = datetime.now(UTC), time.monotonic()
+        since = wall - timedelta(seconds=_RESTORE_WINDOW_S)
+        rows = await self._archive.read(db.recent_sign_ins, self._engine, since)
+        replayed = 0
+        for row in rows:
+            at = row.at if row.at.tzinfo is not None else row.at.replace(tzinfo=UTC)
+            when = mono - (wall - at).total_seconds()
+            if row.outcome == "ok" and row.account is not None:
+                self.by_name.succeeded(row.account)
+            elif row.outcome == "refused" and row.detail in _COUNTED_FAILURES:
+                self.by_source.failed(row.source, at=when)
+                if row.account is not None:
+                    self.by_name.failed(row.account, at=when)
+                replayed += 1
+        if replayed:
+            log.info("sign-in throttle: %d recent failures replayed from the audit", replayed)
+        return replayed
 
     # -- sign-in ---------------------------------------------------------------------------
 

@@ -74,6 +74,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.settings = settings
         app.state.archive = archive
         app.state.accounts = Accounts(archive, settings)
+        await app.state.accounts.restore_throttles()
         app.state.estop_gate = EStopGate(anonymous=settings.anonymous_estop)
         app.state.hub = hub
         app.state.fleet = fleet

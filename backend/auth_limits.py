@@ -6,7 +6,10 @@ key (an account name, a source address) each further attempt must wait
 failure, clears the key. The cap bounds how long someone who types another person's name
 wrongly can lock them out.
 :class:`WindowLimiter` allows at most ``limit`` events per key in any ``window_s``.
-Both forget on restart: a restart takes longer than the waits they impose.
+:class:`WindowLimiter` forgets on restart (a restart takes longer than its minute);
+the sign-in throttles are rebuilt from the audit's sign-in rows when the backend starts
+(:meth:`backend.accounts.Accounts.restore_throttles`), so a restart does not forgive a
+password guesser.
 """
 
 from __future__ import annotations
@@ -58,8 +61,10 @@ class FailureThrottle:
             return None
         return failures
 
-    def failed(self, key: Hashable) -> None:
-        now = self._clock()
+    def failed(self, key: Hashable, *, at: float | None = None) -> None:
+        """Count a failure of ``key``, now or ``at`` (on this throttle's clock: replaying a
+        recorded one, oldest first)."""
+        now = self._clock() if at is None else at
         if len(self._keys) >= _MAX_KEYS:
             self._keys = {k: f for k, f in self._keys.items() if now - f.last < self.cap_s}
         failures = self._live(key, now) or self._keys.setdefault(key, _Failures(0, now))

@@ -28,6 +28,7 @@ __all__ = [
     "CommandAuditRow",
     "list_action_audit",
     "list_command_audit",
+    "recent_sign_ins",
     "record_action",
     "record_command",
     "record_command_answer",
@@ -247,3 +248,20 @@ def list_action_audit(
     query = query.order_by(ActionAudit.id.desc()).limit(limit)
     with engine.connect() as conn:
         return [ActionAuditRow(*row) for row in conn.execute(query)]
+
+
+def recent_sign_ins(
+    engine: Engine, since: datetime, *, limit: int = 10_000
+) -> list[ActionAuditRow]:
+    """The sign-in rows (done and refused) from ``since`` on, oldest first, at most the
+    newest ``limit``: what the backend's sign-in throttle is rebuilt from when it starts."""
+    if not 1 <= limit <= 100_000:
+        raise InvalidInput(f"limit must be in 1..100000, got {limit}")
+    query = (
+        select(*(getattr(ActionAudit, f) for f in _ACTION_FIELDS))
+        .where(ActionAudit.action == "sign_in", ActionAudit.at >= time_or_now(since, "since"))
+        .order_by(ActionAudit.id.desc())
+        .limit(limit)
+    )
+    with engine.connect() as conn:
+        return [ActionAuditRow(*row) for row in conn.execute(query)][::-1]

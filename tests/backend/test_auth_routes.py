@@ -237,6 +237,32 @@ def test_failed_sign_ins_are_throttled_per_account_and_logged(backend):
     assert details[:2] == [None, "throttled for 5 s"]
 
 
+def test_a_restart_does_not_forgive_failed_sign_ins(tmp_path):
+    """The throttle is rebuilt from the audit's sign-in rows when the backend starts."""
+    with BackendProcess(tmp_path, robots=[]) as proc:
+        account = proc.accounts["operator"]
+        url = f"{proc.url}/api/auth/login"
+        wrong = {"name": account.name, "password": "not-the-password"}
+        for _ in range(5):
+            assert httpx.post(url, json=wrong).status_code == 401
+        proc.stop()
+        proc.start()
+        assert "sign-in throttle: 5 recent failures replayed from the audit" in proc.log()
+        # Within the restored wait this is refused at once; past it, it is the sixth
+        # failure in a row (a forgetful throttle would count it as the first), and the right
+        # password just after is refused for the next wait.
+        again = httpx.post(url, json=wrong)
+        if again.status_code != 429:
+            assert again.status_code == 401
+            right = httpx.post(url, json={"name": account.name, "password": account.password})
+            assert (right.status_code, right.json()["detail"]) == (
+                429,
+                "too many failed sign-ins; try again in 10 s",
+            )
+        proc.seen_secrets.add(account.password)
+        assert proc.secrets_in_log() == []
+
+
 def test_an_unknown_name_is_refused_like_a_wrong_password_and_not_recorded(backend):
     reply = httpx.post(
         f"{backend.url}/api/auth/login", json={"name": "my-secret-pw", "password": "whatever"}
