@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import ipaddress
 from datetime import UTC, datetime, timedelta
 
 import httpx
@@ -46,6 +47,30 @@ def backend(tmp_path_factory):
     seed(url)
     with BackendProcess(workdir, robots=[], database_url=url, viser_port=free_port()) as b:
         yield b
+
+
+def listening_addresses(port: int) -> set[str]:
+    """The local addresses this machine's sockets listen on at ``port``, from the kernel's
+    own tables (no traffic: nothing is sent to any address)."""
+    found = set()
+    for table, width in (("/proc/net/tcp", 8), ("/proc/net/tcp6", 32)):
+        with open(table) as f:
+            next(f)
+            for line in f:
+                local, _remote, state = line.split()[1:4]
+                address, _, hex_port = local.partition(":")
+                if state == "0A" and int(hex_port, 16) == port:  # 0A: LISTEN
+                    raw = bytes.fromhex(address)
+                    words = [raw[i : i + 4][::-1] for i in range(0, len(raw), 4)]
+                    found.add(ipaddress.ip_address(b"".join(words)).compressed)
+                    assert len(address) == width
+    return found
+
+
+def test_viser_listens_on_loopback_only(backend):
+    """No side door: Viser's own port is reachable from this machine alone."""
+    assert listening_addresses(backend.viser_port) == {"127.0.0.1"}
+    assert listening_addresses(backend.port) == {"127.0.0.1"}  # the console's, as configured
 
 
 def test_the_page_is_viser_s_own_through_the_console(backend):
