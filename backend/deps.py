@@ -174,15 +174,29 @@ Admin = Annotated[Person, Depends(_role("admin"))]
 """Also manages accounts and the robots the console drives."""
 
 
+async def _operator_audited(
+    request: Request, caller: Person, accounts: Accounts, action: str, target: str | None
+) -> Person:
+    """An operator; a signed-in person of a lower role is refused (403) and that refusal is
+    audited, since it is an attempt at a command or an acknowledgement. Nobody's 401 is not:
+    it names no account, and would let anybody fill the audit."""
+    try:
+        return await _operator(request, caller)
+    except HTTPException as exc:
+        if exc.status_code == 403:
+            await accounts.audit(caller, action, "refused", caller.source, target=target,
+                                 detail=f"403: {exc.detail}")  # fmt: skip
+        raise
+
+
 @_declare("operator")
 async def _acknowledger(
-    request: Request,
-    person: Annotated[Person, Depends(_operator)],
-    accounts: AccountsDep,
+    request: Request, caller: Caller, accounts: AccountsDep
 ) -> AsyncIterator[Person]:
     """An operator, and the audit row of what they acknowledged and how it ended."""
     target = " ".join(f"{k} {v}" for k, v in request.path_params.items())[:64] or None
     action = request.url.path.rstrip("/").rsplit("/", 1)[-1][:32]
+    person = await _operator_audited(request, caller, accounts, action, target)
     try:
         yield person
     except HTTPException as exc:
@@ -222,11 +236,16 @@ def _gate(request: Request) -> EStopGate:
 
 @_declare("operator; e-stop: anyone")
 async def _command_sender(
-    request: Request, caller: Caller, gate: Annotated[EStopGate, Depends(_gate)]
+    request: Request,
+    caller: Caller,
+    accounts: AccountsDep,
+    gate: Annotated[EStopGate, Depends(_gate)],
 ) -> Person:
     body = await _json_body(request)
     if body.get("type") != "estop":
-        return await _operator(request, caller)
+        kind = body.get("type")
+        target = f"{request.path_params.get('robot_id', '?')}: {str(kind)[:32]}"[:64]
+        return await _operator_audited(request, caller, accounts, "command", target)
     robot = request.path_params.get("robot_id", "?")
     try:
         return gate.admit(caller, robot, body.get("reason", ""))

@@ -12,7 +12,7 @@ import httpx
 import pytest
 from sqlalchemy import create_engine, text, update
 from websockets.asyncio.client import connect
-from websockets.exceptions import ConnectionClosed
+from websockets.exceptions import ConnectionClosed, InvalidStatus
 
 import inspection_db as db
 from backend.deps import LIVE_RECHECK_S
@@ -306,6 +306,48 @@ def test_an_acknowledgement_is_audited_with_its_outcome(backend):
         "acknowledge", "operator", "127.0.0.1", "defect_id 4242", "refused"
     )  # fmt: skip
     assert row.detail == "404: no defect with id 4242"
+
+
+def test_a_command_or_acknowledgement_refused_for_its_role_is_audited(backend):
+    viewer = backend.auth_as("viewer")
+    pause = httpx.post(f"{backend.url}/api/robots/R9/commands", json={"type": "pause"},
+                       headers=viewer)  # fmt: skip
+    assert pause.status_code == 403
+    ack = httpx.post(f"{backend.url}/api/alarms/77/acknowledge", json={"note": "x"},
+                     headers=viewer)  # fmt: skip
+    assert ack.status_code == 403
+    rows = [(a.action, a.role, a.source, a.target, a.outcome, a.detail)
+            for a in actions(backend, "test-viewer")[:2]]  # fmt: skip
+    detail = "403: this needs the operator role; test-viewer has the viewer role"
+    assert rows == [
+        ("acknowledge", "viewer", "127.0.0.1", "alarm_id 77", "refused", detail),
+        ("command", "viewer", "127.0.0.1", "R9: pause", "refused", detail),
+    ]
+    before = len(actions(backend))
+    nobody = httpx.post(f"{backend.url}/api/robots/R9/commands", json={"type": "pause"})
+    assert nobody.status_code == 401 and len(actions(backend)) == before  # names nobody
+
+
+def test_the_live_link_takes_a_cookie_or_a_token_and_refuses_a_foreign_page(backend):
+    client = browser(backend, "viewer")
+    cookie = {"Cookie": f"guardrail_session={client.cookies['guardrail_session']}"}
+    url = backend.url.replace("http", "ws") + "/api/live"
+
+    async def handshake(headers: dict) -> int:
+        try:
+            async with connect(url, additional_headers=headers) as ws:
+                assert json.loads(await ws.recv())["type"] == "snapshot"
+                return 101
+        except InvalidStatus as exc:
+            return exc.response.status_code
+
+    own, foreign = {"Origin": backend.url}, {"Origin": "http://elsewhere.test"}
+    assert asyncio.run(handshake(cookie | own)) == 101
+    assert asyncio.run(handshake(backend.auth_as("viewer"))) == 101  # a program: no Origin
+    assert asyncio.run(handshake(cookie | foreign)) == 403
+    assert asyncio.run(handshake(backend.auth_as("viewer") | foreign)) == 403
+    assert asyncio.run(handshake(own)) == 401
+    assert "cross-site WEBSOCKET /api/live refused: origin http://elsewhere.test" in backend.log()
 
 
 @pytest.fixture(scope="module")
