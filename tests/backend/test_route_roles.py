@@ -3,7 +3,7 @@
 The route table is walked from the app itself, so a new route without a role (or without
 a case below) fails here. The matrix runs against a real backend with one account of each
 role: the right role gets the route's own answer (200, 404, 422…), a lower role 403,
-nobody 401; only health and sign-in (and the e-stops) answer everybody.
+nobody 401; only health, readiness and sign-in (and the e-stops) answer everybody.
 """
 
 from __future__ import annotations
@@ -73,10 +73,11 @@ def test_a_route_without_a_role_is_found():
     assert undeclared(app) == ["['GET'] /api/forgotten"]
 
 
-def test_only_health_sign_in_and_the_estops_answer_without_a_sign_in():
+def test_only_health_readiness_sign_in_and_the_estops_answer_without_a_sign_in():
     roles = table(create_app(Settings()))
     assert {key for key, role in roles.items() if role in ANYONE} == {
         ("GET", "/api/health"),
+        ("GET", "/api/ready"),
         ("POST", "/api/auth/login"),
         ("POST", "/api/estop"),
         ("POST", "/api/robots/{robot_id}/commands"),
@@ -87,6 +88,7 @@ def test_only_health_sign_in_and_the_estops_answer_without_a_sign_in():
 # (method, path) → (the request: path, JSON body; the least role that gets its answer)
 CASES: dict[tuple[str, str], tuple[str, dict | None, str]] = {
     ("GET", "/api/health"): ("/api/health", None, "public"),
+    ("GET", "/api/ready"): ("/api/ready", None, "public"),
     ("GET", "/api/viser"): ("/api/viser", None, "viewer"),
     ("POST", "/api/auth/login"): ("/api/auth/login", "LOGIN", "public"),
     ("POST", "/api/auth/logout"): ("/api/auth/logout", None, "viewer"),

@@ -4,6 +4,7 @@
         proxy.cut()                               # every connection reset at once
         proxy.stall(2.0)                          # nothing forwarded for 2 s, then all of it
         proxy.slow(0.05, for_s=3.0)               # every chunk 50 ms late for 3 s
+        proxy.refuse(True)                        # new connections closed at once (down)
 
 Bytes pass unchanged, both ways, for HTTP and the WebSocket alike: what the two real
 processes see is a network misbehaving, not a different peer. Test-only.
@@ -35,6 +36,7 @@ class TcpFaultProxy:
         self._delay_until = 0.0
         self.connections = 0
         self.cuts = 0
+        self.refusing = False
 
     @property
     def url(self) -> str:
@@ -61,6 +63,9 @@ class TcpFaultProxy:
         self._server = await asyncio.start_server(self._accept, sock=sock)
 
     async def _accept(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        if self.refusing:
+            writer.transport.abort()
+            return
         try:
             up_reader, up_writer = await asyncio.open_connection("127.0.0.1", self.target_port)
         except OSError:
@@ -98,6 +103,11 @@ class TcpFaultProxy:
 
         self.cuts += 1
         self._call(reset())
+
+    def refuse(self, refusing: bool) -> None:
+        """While ``refusing``, every new connection is reset as it opens: the peer is down
+        (cut the open ones too for that)."""
+        self.refusing = refusing
 
     def stall(self, seconds: float) -> None:
         """Forward nothing for ``seconds`` (connections stay open), then go on."""
