@@ -207,6 +207,46 @@ def test_a_foreign_origin_is_refused_on_every_state_change(backend):
     assert "access-control-allow-origin" not in reply.headers  # CORS closed
 
 
+def cors_headers(reply: httpx.Response) -> dict[str, str]:
+    return {k: v for k, v in reply.headers.items() if k.startswith("access-control-")}
+
+
+def test_cors_is_closed_by_default(backend):
+    """No other site's script may read an answer: no Access-Control header, even for a
+    preflight naming a bearer token."""
+    foreign = {"Origin": "http://elsewhere.test"}
+    preflight = httpx.options(f"{backend.url}/api/robots", headers=foreign | {
+        "Access-Control-Request-Method": "GET",
+        "Access-Control-Request-Headers": "authorization",
+    })  # fmt: skip
+    assert cors_headers(preflight) == {}
+    read = httpx.get(f"{backend.url}/api/robots", headers=foreign | backend.auth_as("viewer"))
+    assert read.status_code == 200 and cors_headers(read) == {}
+
+
+@pytest.fixture(scope="module")
+def cors_open(tmp_path_factory):
+    extra = {"GUARDRAIL_CORS_ORIGINS": '["http://tools.example"]'}
+    with BackendProcess(tmp_path_factory.mktemp("cors"), robots=[], extra_env=extra) as proc:
+        yield proc
+
+
+def test_cors_opened_for_a_named_origin_takes_tokens_never_the_cookie(cors_open):
+    named = {"Origin": "http://tools.example"}
+    preflight = httpx.options(f"{cors_open.url}/api/robots", headers=named | {
+        "Access-Control-Request-Method": "GET",
+        "Access-Control-Request-Headers": "authorization",
+    })  # fmt: skip
+    assert preflight.headers["access-control-allow-origin"] == "http://tools.example"
+    assert "access-control-allow-credentials" not in preflight.headers
+    read = httpx.get(f"{cors_open.url}/api/robots", headers=named | cors_open.auth_as("viewer"))
+    assert read.headers["access-control-allow-origin"] == "http://tools.example"
+    assert "access-control-allow-credentials" not in read.headers
+    elsewhere = {"Origin": "http://elsewhere.test"} | cors_open.auth_as("viewer")
+    other = httpx.get(f"{cors_open.url}/api/robots", headers=elsewhere)
+    assert cors_headers(other) == {}
+
+
 def test_a_cookie_without_origin_cannot_change_anything(backend):
     client = browser(backend, "operator")
     client.headers.pop("Origin")
