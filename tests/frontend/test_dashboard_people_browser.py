@@ -212,7 +212,14 @@ def test_robot_tokens_never_reach_the_browser(browser, backend):
     assert not [t for t in backend.robot_tokens if t in everything]
 
 
-def test_no_password_token_or_cookie_reaches_the_logs_of_the_run(backend):
-    """Last: every secret the module's pages and requests used, against the backend's log."""
+def test_no_password_token_or_cookie_reaches_the_logs_of_the_run(backend, robots):
+    """Last: every secret the module's pages and requests used, against the backend's log
+    and the robots' (which the console's commands and e-stops reached)."""
     assert len(backend.seen_secrets) >= 8
     assert backend.secrets_in_log() == []
+    known = {a.password for a in backend.accounts.values()} | backend.robot_tokens
+    known |= {a.token for a in backend.accounts.values()} | backend.seen_secrets
+    for robot in robots:
+        log = robot.log_path.read_text(errors="replace")
+        assert "estop" in log, robot.robot_id  # the robot's log of this run, not an empty one
+        assert sorted(s for s in known if s in log) == [], robot.robot_id
