@@ -314,13 +314,22 @@ def test_an_unknown_name_is_refused_like_a_wrong_password_and_not_recorded(backe
 
 def test_an_estop_without_sign_in_is_checked_rate_limited_and_audited(backend):
     url = f"{backend.url}/api/robots/R8/commands"
-    bad = httpx.post(url, json={"type": "estop", "reason": "stop\x1b[2J"})
-    assert bad.status_code == 422 and bad.json()["detail"].startswith("reason: an e-stop without")
+    for reason in ("stop\x1b[2J", "x" * 201, 42):
+        bad = httpx.post(url, json={"type": "estop", "reason": reason})
+        assert bad.status_code == 422, reason
+        assert bad.json()["detail"].startswith("reason: an e-stop without"), reason
+    longest = {"type": "estop", "reason": "y" * 200}  # to another robot: R8's limit is below
+    assert httpx.post(url.replace("R8", "R7"), json=longest).status_code == 404
     for _ in range(ANONYMOUS_LIMIT):
         assert httpx.post(url, json={"type": "estop", "reason": "x"}).status_code == 404
     limited = httpx.post(url, json={"type": "estop", "reason": "x"})
     assert limited.status_code == 429
     assert limited.json()["detail"].startswith("too many e-stops without a sign-in from 127.0.0.1")
+    # Per source: another address (of the loopback range) is not held back by this one.
+    elsewhere = httpx.Client(transport=httpx.HTTPTransport(local_address="127.0.0.2"))
+    with elsewhere:
+        assert elsewhere.post(url, json={"type": "estop", "reason": "x"}).status_code == 404
+    assert "e-stop without sign-in from 127.0.0.2 to R8 (credential: none" in backend.log()
     # A signed-in person is never limited, whatever their role.
     viewer = httpx.post(url, json={"type": "estop"}, headers=backend.auth_as("viewer"))
     assert viewer.status_code == 404

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import httpx
+from argon2 import PasswordHasher
 
 import inspection_db as db
 from tests.utils.backend_process import BackendProcess
@@ -38,9 +39,14 @@ def test_the_first_admin_is_made_on_the_command_line_and_signs_in(tmp_path):
     engine = db.make_engine(url)
     try:
         first = db.list_action_audit(engine)[-1]
+        _account, stored = db.account_with_hash(engine, "root")
     finally:
         engine.dispose()
     assert (first.action, first.target, first.source) == ("account_created", "root", "command line")
+    # argon2id with RFC 9106's low-memory profile (64 MiB, 3 passes), never the password
+    assert stored.startswith("$argon2id$v=19$m=65536,t=3,")
+    assert "a long enough password" not in stored
+    assert PasswordHasher().verify(stored, "a long enough password")
     assert first.account.endswith("(command line)")
 
 
