@@ -132,6 +132,22 @@ def test_actions_are_audited_newest_first_with_role_source_and_outcome(engine):
         db.record_action(engine, action="sign_in", outcome="maybe", source="x")
 
 
+def test_recent_sign_ins_are_the_sign_in_rows_since_a_time_oldest_first(engine):
+    for hours, action, outcome in (
+        (-2.0, "sign_in", "refused"),  # before the window
+        (-0.5, "sign_in", "refused"),
+        (-0.4, "sign_out", "ok"),  # not a sign-in
+        (-0.2, "sign_in", "ok"),
+    ):
+        db.record_action(engine, action=action, outcome=outcome, source="10.0.0.9",
+                         account="li", at=later(hours))  # fmt: skip
+    rows = db.recent_sign_ins(engine, later(-1.0))
+    assert [(r.action, r.outcome) for r in rows] == [("sign_in", "refused"), ("sign_in", "ok")]
+    assert [r.outcome for r in db.recent_sign_ins(engine, later(-1.0), limit=1)] == ["ok"]
+    with pytest.raises(db.InvalidInput, match="since must be a datetime with a UTC offset"):
+        db.recent_sign_ins(engine, datetime(2026, 1, 1))
+
+
 def test_commands_are_audited_with_role_source_and_credential(engine):
     audit_id = db.record_command(
         engine, robot_id="R1", issued_by="anonymous", command="estop", role=None,
