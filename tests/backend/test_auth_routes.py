@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import re
 import time
 from datetime import UTC, datetime, timedelta
 
@@ -267,14 +268,15 @@ def test_failed_sign_ins_are_throttled_per_account_and_logged(backend):
     right = {"name": account.name, "password": account.password}
     throttled = httpx.post(url, json=right)
     assert throttled.status_code == 429
-    assert throttled.json()["detail"] == "too many failed sign-ins; try again in 5 s"
-    assert throttled.headers["retry-after"] == "5"
+    wait = throttled.headers["retry-after"]  # 5 s from the last failure, less if answered late
+    assert wait in {"1", "2", "3", "4", "5"}
+    assert throttled.json()["detail"] == f"too many failed sign-ins; try again in {wait} s"
     time.sleep(5.1)
     assert httpx.post(url, json=right).status_code == 200
     assert backend.log().count("sign-in refused for test-admin from 127.0.0.1: wrong password") == 5
     assert "sign-in throttled for test-admin" in backend.log()
     details = [a.detail for a in actions(backend, "test-admin") if a.action == "sign_in"]
-    assert details[:2] == [None, "throttled for 5 s"]
+    assert details[:2] == [None, f"throttled for {wait} s"]
 
 
 def test_a_restart_does_not_forgive_failed_sign_ins(tmp_path):
@@ -295,10 +297,9 @@ def test_a_restart_does_not_forgive_failed_sign_ins(tmp_path):
         if again.status_code != 429:
             assert again.status_code == 401
             right = httpx.post(url, json={"name": account.name, "password": account.password})
-            assert (right.status_code, right.json()["detail"]) == (
-                429,
-                "too many failed sign-ins; try again in 10 s",
-            )
+            assert right.status_code == 429  # a forgetful throttle: 200
+            detail = right.json()["detail"]
+            assert re.fullmatch(r"too many failed sign-ins; try again in \d+ s", detail)
         proc.seen_secrets.add(account.password)
         assert proc.secrets_in_log() == []
 

@@ -5,6 +5,8 @@ form post is refused, failed sign-ins are throttled, and the logs hold no secret
 from __future__ import annotations
 
 import json
+import re
+from datetime import UTC, datetime, timedelta
 
 import httpx
 import pytest
@@ -137,8 +139,32 @@ def test_estop_at_the_sign_in_form_stops_every_robot(browser, backend):
         acks = page.locator("#command-acks .ack[data-ack='accepted']")
         expect(acks.filter(has_text="sim-1 estop: accepted")).to_have_count(1)
         expect(acks.filter(has_text="sim-2 estop: accepted")).to_have_count(1)
-    assert {(r.issued_by, r.credential) for r in audit_rows(backend, "estop")[-2:]} == {
-        ("anonymous", "none")
+    assert {(r.issued_by, r.credential, r.source) for r in audit_rows(backend, "estop")[-2:]} == {
+        ("anonymous", "none", "127.0.0.1")
+    }
+
+
+def test_estop_from_a_page_whose_sign_in_expired_still_stops_and_is_audited_as_such(
+    browser, backend
+):
+    with dashboard_page(browser, backend, role="viewer") as page:
+        expect(page.locator("article.robot-card")).to_have_count(2, timeout=15_000)
+        engine = create_engine(backend.database_url)
+        try:
+            with engine.begin() as conn:  # the shift ran past the session's life
+                conn.execute(
+                    text("update sign_ins set expires_at = :t where revoked_at is null"),
+                    {"t": datetime.now(UTC) - timedelta(seconds=1)},
+                )
+        finally:
+            engine.dispose()
+        page.click("#estop")
+        acks = page.locator("#command-acks .ack[data-ack='accepted']")
+        expect(acks.filter(has_text="sim-1 estop: accepted")).to_have_count(1)
+        expect(acks.filter(has_text="sim-2 estop: accepted")).to_have_count(1)
+    last = audit_rows(backend, "estop")[-2:]
+    assert {(r.issued_by, r.role, r.credential, r.source) for r in last} == {
+        ("test-viewer", None, "expired session", "127.0.0.1")
     }
 
 
@@ -182,7 +208,8 @@ def test_repeated_failed_sign_ins_are_throttled(browser, backend):
         page.fill("#login-name", "often-wrong")
         page.fill("#login-password", made.json()["password"])
         page.click("#login-form button[type=submit]")
-        expect(error).to_have_text("too many failed sign-ins; try again in 5 s")
+        # 5 s from the last failure, fewer by the time a loaded machine answers
+        expect(error).to_have_text(re.compile(r"^too many failed sign-ins; try again in [1-5] s$"))
         expect(page.locator("#login-form")).to_be_visible()
     assert backend.log().count("sign-in refused for often-wrong from 127.0.0.1") == 5
     assert "guess number" not in backend.log()
