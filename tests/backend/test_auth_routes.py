@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import re
 import time
 from datetime import UTC, datetime, timedelta
 
@@ -12,7 +13,7 @@ import httpx
 import pytest
 from sqlalchemy import create_engine, text, update
 from websockets.asyncio.client import connect
-from websockets.exceptions import ConnectionClosed
+from websockets.exceptions import ConnectionClosed, InvalidStatus
 
 import inspection_db as db
 from backend.deps import LIVE_RECHECK_S
@@ -207,6 +208,46 @@ def test_a_foreign_origin_is_refused_on_every_state_change(backend):
     assert "access-control-allow-origin" not in reply.headers  # CORS closed
 
 
+def cors_headers(reply: httpx.Response) -> dict[str, str]:
+    return {k: v for k, v in reply.headers.items() if k.startswith("access-control-")}
+
+
+def test_cors_is_closed_by_default(backend):
+    """No other site's script may read an answer: no Access-Control header, even for a
+    preflight naming a bearer token."""
+    foreign = {"Origin": "http://elsewhere.test"}
+    preflight = httpx.options(f"{backend.url}/api/robots", headers=foreign | {
+        "Access-Control-Request-Method": "GET",
+        "Access-Control-Request-Headers": "authorization",
+    })  # fmt: skip
+    assert cors_headers(preflight) == {}
+    read = httpx.get(f"{backend.url}/api/robots", headers=foreign | backend.auth_as("viewer"))
+    assert read.status_code == 200 and cors_headers(read) == {}
+
+
+@pytest.fixture(scope="module")
+def cors_open(tmp_path_factory):
+    extra = {"GUARDRAIL_CORS_ORIGINS": '["http://tools.example"]'}
+    with BackendProcess(tmp_path_factory.mktemp("cors"), robots=[], extra_env=extra) as proc:
+        yield proc
+
+
+def test_cors_opened_for_a_named_origin_takes_tokens_never_the_cookie(cors_open):
+    named = {"Origin": "http://tools.example"}
+    preflight = httpx.options(f"{cors_open.url}/api/robots", headers=named | {
+        "Access-Control-Request-Method": "GET",
+        "Access-Control-Request-Headers": "authorization",
+    })  # fmt: skip
+    assert preflight.headers["access-control-allow-origin"] == "http://tools.example"
+    assert "access-control-allow-credentials" not in preflight.headers
+    read = httpx.get(f"{cors_open.url}/api/robots", headers=named | cors_open.auth_as("viewer"))
+    assert read.headers["access-control-allow-origin"] == "http://tools.example"
+    assert "access-control-allow-credentials" not in read.headers
+    elsewhere = {"Origin": "http://elsewhere.test"} | cors_open.auth_as("viewer")
+    other = httpx.get(f"{cors_open.url}/api/robots", headers=elsewhere)
+    assert cors_headers(other) == {}
+
+
 def test_a_cookie_without_origin_cannot_change_anything(backend):
     client = browser(backend, "operator")
     client.headers.pop("Origin")
@@ -227,14 +268,40 @@ def test_failed_sign_ins_are_throttled_per_account_and_logged(backend):
     right = {"name": account.name, "password": account.password}
     throttled = httpx.post(url, json=right)
     assert throttled.status_code == 429
-    assert throttled.json()["detail"] == "too many failed sign-ins; try again in 5 s"
-    assert throttled.headers["retry-after"] == "5"
+    wait = throttled.headers["retry-after"]  # 5 s from the last failure, less if answered late
+    assert wait in {"1", "2", "3", "4", "5"}
+    assert throttled.json()["detail"] == f"too many failed sign-ins; try again in {wait} s"
     time.sleep(5.1)
     assert httpx.post(url, json=right).status_code == 200
     assert backend.log().count("sign-in refused for test-admin from 127.0.0.1: wrong password") == 5
     assert "sign-in throttled for test-admin" in backend.log()
     details = [a.detail for a in actions(backend, "test-admin") if a.action == "sign_in"]
-    assert details[:2] == [None, "throttled for 5 s"]
+    assert details[:2] == [None, f"throttled for {wait} s"]
+
+
+def test_a_restart_does_not_forgive_failed_sign_ins(tmp_path):
+    """The throttle is rebuilt from the audit's sign-in rows when the backend starts."""
+    with BackendProcess(tmp_path, robots=[]) as proc:
+        account = proc.accounts["operator"]
+        url = f"{proc.url}/api/auth/login"
+        wrong = {"name": account.name, "password": "not-the-password"}
+        for _ in range(5):
+            assert httpx.post(url, json=wrong).status_code == 401
+        proc.stop()
+        proc.start()
+        assert "sign-in throttle: 5 recent failures replayed from the audit" in proc.log()
+        # Within the restored wait this is refused at once; past it, it is the sixth
+        # failure in a row (a forgetful throttle would count it as the first), and the right
+        # password just after is refused for the next wait.
+        again = httpx.post(url, json=wrong)
+        if again.status_code != 429:
+            assert again.status_code == 401
+            right = httpx.post(url, json={"name": account.name, "password": account.password})
+            assert right.status_code == 429  # a forgetful throttle: 200
+            detail = right.json()["detail"]
+            assert re.fullmatch(r"too many failed sign-ins; try again in \d+ s", detail)
+        proc.seen_secrets.add(account.password)
+        assert proc.secrets_in_log() == []
 
 
 def test_an_unknown_name_is_refused_like_a_wrong_password_and_not_recorded(backend):
@@ -248,13 +315,22 @@ def test_an_unknown_name_is_refused_like_a_wrong_password_and_not_recorded(backe
 
 def test_an_estop_without_sign_in_is_checked_rate_limited_and_audited(backend):
     url = f"{backend.url}/api/robots/R8/commands"
-    bad = httpx.post(url, json={"type": "estop", "reason": "stop\x1b[2J"})
-    assert bad.status_code == 422 and bad.json()["detail"].startswith("reason: an e-stop without")
+    for reason in ("stop\x1b[2J", "x" * 201, 42):
+        bad = httpx.post(url, json={"type": "estop", "reason": reason})
+        assert bad.status_code == 422, reason
+        assert bad.json()["detail"].startswith("reason: an e-stop without"), reason
+    longest = {"type": "estop", "reason": "y" * 200}  # to another robot: R8's limit is below
+    assert httpx.post(url.replace("R8", "R7"), json=longest).status_code == 404
     for _ in range(ANONYMOUS_LIMIT):
         assert httpx.post(url, json={"type": "estop", "reason": "x"}).status_code == 404
     limited = httpx.post(url, json={"type": "estop", "reason": "x"})
     assert limited.status_code == 429
     assert limited.json()["detail"].startswith("too many e-stops without a sign-in from 127.0.0.1")
+    # Per source: another address (of the loopback range) is not held back by this one.
+    elsewhere = httpx.Client(transport=httpx.HTTPTransport(local_address="127.0.0.2"))
+    with elsewhere:
+        assert elsewhere.post(url, json={"type": "estop", "reason": "x"}).status_code == 404
+    assert "e-stop without sign-in from 127.0.0.2 to R8 (credential: none" in backend.log()
     # A signed-in person is never limited, whatever their role.
     viewer = httpx.post(url, json={"type": "estop"}, headers=backend.auth_as("viewer"))
     assert viewer.status_code == 404
@@ -280,6 +356,48 @@ def test_an_acknowledgement_is_audited_with_its_outcome(backend):
         "acknowledge", "operator", "127.0.0.1", "defect_id 4242", "refused"
     )  # fmt: skip
     assert row.detail == "404: no defect with id 4242"
+
+
+def test_a_command_or_acknowledgement_refused_for_its_role_is_audited(backend):
+    viewer = backend.auth_as("viewer")
+    pause = httpx.post(f"{backend.url}/api/robots/R9/commands", json={"type": "pause"},
+                       headers=viewer)  # fmt: skip
+    assert pause.status_code == 403
+    ack = httpx.post(f"{backend.url}/api/alarms/77/acknowledge", json={"note": "x"},
+                     headers=viewer)  # fmt: skip
+    assert ack.status_code == 403
+    rows = [(a.action, a.role, a.source, a.target, a.outcome, a.detail)
+            for a in actions(backend, "test-viewer")[:2]]  # fmt: skip
+    detail = "403: this needs the operator role; test-viewer has the viewer role"
+    assert rows == [
+        ("acknowledge", "viewer", "127.0.0.1", "alarm_id 77", "refused", detail),
+        ("command", "viewer", "127.0.0.1", "R9: pause", "refused", detail),
+    ]
+    before = len(actions(backend))
+    nobody = httpx.post(f"{backend.url}/api/robots/R9/commands", json={"type": "pause"})
+    assert nobody.status_code == 401 and len(actions(backend)) == before  # names nobody
+
+
+def test_the_live_link_takes_a_cookie_or_a_token_and_refuses_a_foreign_page(backend):
+    client = browser(backend, "viewer")
+    cookie = {"Cookie": f"guardrail_session={client.cookies['guardrail_session']}"}
+    url = backend.url.replace("http", "ws") + "/api/live"
+
+    async def handshake(headers: dict) -> int:
+        try:
+            async with connect(url, additional_headers=headers) as ws:
+                assert json.loads(await ws.recv())["type"] == "snapshot"
+                return 101
+        except InvalidStatus as exc:
+            return exc.response.status_code
+
+    own, foreign = {"Origin": backend.url}, {"Origin": "http://elsewhere.test"}
+    assert asyncio.run(handshake(cookie | own)) == 101
+    assert asyncio.run(handshake(backend.auth_as("viewer"))) == 101  # a program: no Origin
+    assert asyncio.run(handshake(cookie | foreign)) == 403
+    assert asyncio.run(handshake(backend.auth_as("viewer") | foreign)) == 403
+    assert asyncio.run(handshake(own)) == 401
+    assert "cross-site WEBSOCKET /api/live refused: origin http://elsewhere.test" in backend.log()
 
 
 @pytest.fixture(scope="module")
