@@ -4,31 +4,12 @@ from __future__ import annotations
 
 import httpx
 import pytest
-from sqlalchemy import create_engine, text
 
 from tests.utils.archives import ENGINES, archive_url
 from tests.utils.backend_process import BackendProcess
 from tests.utils.console import ROUTE, command, robot_status, wait_for
+from tests.utils.emissions import archived_seqs
 from tests.utils.robot_process import RobotProcess
-
-
-def archived_seqs(database_url: str, robot_id: str, boot_id: str) -> list[int]:
-    """Every durable seq of this robot boot the archive holds, doubles included."""
-    engine = create_engine(database_url)
-    try:
-        with engine.connect() as conn:
-            rows = conn.execute(
-                text(
-                    "select seq from measurements where robot_id = :r and boot_id = :b "
-                    "union all select seq from events where robot_id = :r and boot_id = :b"
-                ),
-                {"r": robot_id, "b": boot_id},
-            )
-            return sorted(seq for (seq,) in rows)
-    except Exception:  # the schema may not exist yet while the backend starts
-        return []
-    finally:
-        engine.dispose()
 
 
 def robot_last_seq(robot: RobotProcess) -> int:

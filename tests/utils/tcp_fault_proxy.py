@@ -3,6 +3,7 @@
     with TcpFaultProxy(robot.port) as proxy:      # the console talks to proxy.url
         proxy.cut()                               # every connection reset at once
         proxy.stall(2.0)                          # nothing forwarded for 2 s, then all of it
+    with proxy.stalled(): ...                 # the same, for as long as the block runs
         proxy.slow(0.05, for_s=3.0)               # every chunk 50 ms late for 3 s
 
 Bytes pass unchanged, both ways, for HTTP and the WebSocket alike: what the two real
@@ -16,6 +17,7 @@ import contextlib
 import socket
 import threading
 import time
+from collections.abc import Iterator
 from typing import Self
 
 __all__ = ["TcpFaultProxy"]
@@ -101,9 +103,18 @@ class TcpFaultProxy:
 
     def stall(self, seconds: float) -> None:
         """Forward nothing for ``seconds`` (connections stay open), then go on."""
+        with self.stalled():
+            time.sleep(seconds)
+
+    @contextlib.contextmanager
+    def stalled(self) -> Iterator[None]:
+        """Forward nothing while the block runs (connections stay open, new ones are
+        accepted and held too), then everything held, in order."""
         self._loop.call_soon_threadsafe(self._open.clear)
-        time.sleep(seconds)
-        self._loop.call_soon_threadsafe(self._open.set)
+        try:
+            yield
+        finally:
+            self._loop.call_soon_threadsafe(self._open.set)
 
     def slow(self, delay_s: float, for_s: float) -> None:
         """Hold every chunk ``delay_s`` for the next ``for_s`` seconds."""
