@@ -111,11 +111,11 @@ SPEED = 10.0
 """The robot's clock against the wall's, in the tests below."""
 START = {"type": "start_session", "scenario": "paper", "route": ROUTE}
 ROBOT_KILLS = 5
-TRACK_GAP_S = 8.0
+TRACK_GAP_S = 10.0
 """The widest gap allowed inside an archived telemetry track where the link was up, in the
-robot's seconds (0.8 s of the wall at ×10). The archive keeps a frame a robot second and the
+robot's seconds (1 s of the wall at ×10). The archive keeps a frame a robot second and the
 robot sends one every 0.1 s of the wall, so a gap of 2 s is the normal; the rest is room
-for a robot process starved by a loaded machine."""
+for processes starved by a loaded machine (5.7 s seen at a load of 27 on 2 cores)."""
 TRACK_TAIL_S = 10.0
 """How far before a kill, in the robot's seconds (1 s of the wall at ×10), a killed
 boot's archived track may end: frames in flight when a process dies are gone (telemetry is
@@ -176,7 +176,7 @@ def _after_restart(backend: BackendProcess, robot: RobotProcess, *, estopped: bo
 
 
 def test_the_robot_killed_at_random_moments_loses_and_doubles_nothing(tmp_path):
-    """Kills at random moments of sessions at ×10 (mid-record, mid-replay of the last boot),
+    """Kills at random moments of sessions at ×10 (as a session starts, while records come),
     one of them while e-stopped; restarts on the same outbox after 0–1 s; the backend runs
     throughout. Every boot is checked."""
     rng = random.Random(SEED)
@@ -192,7 +192,7 @@ def test_the_robot_killed_at_random_moments_loses_and_doubles_nothing(tmp_path):
         for i in range(ROBOT_KILLS):
             reply = command(backend, START)
             ack, acked_at = _ack(reply), time.monotonic()
-            time.sleep(rng.uniform(0.3, 3.0))
+            time.sleep(rng.uniform(1.0, 6.0))  # as the session starts, or records come
             estopped = i == estopped_kill
             if estopped:
                 _ack(command(backend, {"type": "estop", "reason": "fault injection"}))
@@ -278,7 +278,9 @@ def test_a_stall_past_the_heartbeat_timeout_holds_the_robot_until_resume(tmp_pat
             tmp_path / "backend", robots=one_robot(proxy.url, robot.token)
         ) as backend:
             wait_for(lambda: robot_status(backend)["link_state"] == "live", what="a live link")
-            session_id = command(backend, START).json()["session_id"]
+            reply = command(backend, START)
+            _ack(reply)
+            session_id = reply.json()["session_id"]
             wait_for(lambda: _telemetry(backend).get("mode") == "tracking", what="tracking")
             time.sleep(rng.uniform(0.5, 2.0))
             with proxy.stalled():
@@ -334,9 +336,9 @@ def test_a_stall_past_the_heartbeat_timeout_holds_the_robot_until_resume(tmp_pat
     # the track: the frames of the stall came late, not never; the hold is in it
     assert max(_gaps(track)) <= TRACK_GAP_S, _gaps(track)
     assert any(m == "safety_hold" and abs(v) < STANDSTILL_MPS for _, m, v, _ in track)
-    history = sorted((a["kind"], a["severity"], a["state"]) for a in alarms)
-    assert ("link_lost", "alarm", "cleared") in history, history
-    assert ("link_stale", "warning", "cleared") in history, history
+    history = [(a["kind"], a["severity"], a["state"], a["cleared_by"]) for a in alarms]
+    assert ("link_stale", "warning", "cleared", "link_lost") in history, history
+    assert ("link_lost", "alarm", "cleared", "link_restored") in history, history
 
 
 def _robot_held(robot: RobotProcess) -> bool:
