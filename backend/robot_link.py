@@ -4,9 +4,11 @@ Durability rule (ARCHITECTURE.md, data path 2): a durable envelope is acked to
 the robot only after the archive has committed it, so the robot's outbox keeps
 everything the archive does not yet hold. After any reconnect the link resumes
 from the archive's last committed seq; the archive's unique key on
-robot + boot + seq makes the replayed overlap harmless. A first connection, when the
-archive knows no boot of the robot, asks the robot's ``/v1/info`` for its boot, so the
-stream is always opened with both ``since`` and ``boot_id`` (robot API §5.2).
+robot + boot + seq makes the replayed overlap harmless. Every connection first reads the
+robot's ``/v1/info``: its heartbeat timeout sets how often the console beats (a third of it,
+robot API §3, or the console's setting if that is shorter), and, when the archive knows no
+boot of the robot, its boot, so the stream is always opened with both ``since`` and
+``boot_id`` (robot API §5.2).
 
 The archived telemetry track (:mod:`backend.telemetry_track`: per boot, at least every
 ``_TELEMETRY_FLUSH_S``) is written also when the stream ends or breaks.
@@ -68,6 +70,8 @@ log = logging.getLogger("backend.robot_link")
 LateAnswer = Callable[[Ack | None, str | None], Awaitable[None]]
 """``on_late(ack, error)``: a command's answer after the answer timeout, or why none came."""
 _TELEMETRY_FLUSH_S = 2.0
+ASSUMED_HEARTBEAT_TIMEOUT_S = 5.0
+"""A robot's heartbeat timeout when its ``/v1/info`` does not say (robot API §3)."""
 _WATCH_PERIOD_S = 0.1
 StreamItem = Envelope | BadFrame
 """A durable frame as the link hands it to the archive: read, or refused with its reason."""
@@ -110,6 +114,9 @@ class LinkStatus:
     """Seconds without a frame when the state last changed."""
     advisory: Advisory | None = None
     """The advice standing for the leader's driver (:mod:`backend.leader_advisory`)."""
+    heartbeat_period_s: float = 0.0
+    """How often the console beats: its setting, or a third of the robot's heartbeat timeout
+    (``/v1/info``) where that is shorter (robot API §3)."""
 
     def as_json(self) -> dict[str, Any]:
         return {
@@ -125,6 +132,7 @@ class LinkStatus:
             "session_id": self.telemetry.session_id if self.telemetry else None,
             "last_error": self.last_error,
             "advisory": self.advisory.as_json() if self.advisory else None,
+            "heartbeat_period_s": round(self.heartbeat_period_s, 3),
         }
 
 
@@ -146,7 +154,7 @@ class RobotLink:
         lost_after_s: float,
     ) -> None:
         self.robot_id = robot_id
-        self.status = LinkStatus(robot_id=robot_id, url=url)
+        self.status = LinkStatus(robot_id=robot_id, url=url, heartbeat_period_s=heartbeat_period_s)
         self._transport = transport
         self._archive = archive
         self._hub = hub
@@ -244,7 +252,7 @@ class RobotLink:
                 )
             except RobotUnreachable as exc:
                 log.debug("heartbeat to %s failed: %s", self.robot_id, exc)
-            await asyncio.sleep(self._heartbeat_period_s)
+            await asyncio.sleep(self.status.heartbeat_period_s)
 
     # -- link state --------------------------------------------------------------------------
 
@@ -303,8 +311,11 @@ class RobotLink:
 
     async def _stream_once(self) -> None:
         boot_id, since = await self._archive.resume_point(self.robot_id)
+        info = await self._transport.info()
+        timeout_s = info.heartbeat_timeout_s or ASSUMED_HEARTBEAT_TIMEOUT_S
+        self.status.heartbeat_period_s = min(self._heartbeat_period_s, timeout_s / 3)
         if boot_id is None:  # robot API §5.2: a console always sends since and boot_id
-            boot_id = (await self._transport.info()).boot_id
+            boot_id = info.boot_id
         self._reconciled = None  # compare the archive with the robot again on this stream
         try:
             async with self._transport.stream(since, boot_id) as stream:

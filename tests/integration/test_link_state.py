@@ -174,3 +174,20 @@ def test_a_robot_sending_telemetry_once_a_second_is_stale_after_three_periods(tm
     # Stale at three 1 s periods from the last frame, not at 2 s; lost at the setting's 5 s.
     assert 2.9 <= silent["link_stale"] < 4.0, silent
     assert 5.0 <= silent["link_lost"] < 6.0, silent
+
+
+def test_the_console_beats_every_third_of_a_robots_short_heartbeat_timeout(tmp_path):
+    """Robot API §3: a console beats at least every third of the timeout ``/v1/info`` gives;
+    its own 0.5 s period is kept where that is shorter."""
+    with (
+        RobotProcess(tmp_path / "short", robot_id="R1", heartbeat_timeout_s=0.9) as short,
+        RobotProcess(tmp_path / "long", robot_id="R2", heartbeat_timeout_s=60.0) as long,
+        BackendProcess(
+            tmp_path / "backend",
+            robots=one_robot(short.url, short.token) + one_robot(long.url, long.token, "R2"),
+        ) as backend,
+    ):
+        wait_for(lambda: _state(backend) == "live", what="a live link")
+        assert robot_status(backend)["heartbeat_period_s"] == 0.3
+        wait_for(lambda: robot_status(backend, "R2")["link_state"] == "live", what="R2 live")
+        assert robot_status(backend, "R2")["heartbeat_period_s"] == 0.5
