@@ -17,12 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime
 
-from sqlalchemy import Connection, Engine, func, select, update
+from sqlalchemy import BigInteger, Connection, Engine, Select, case, cast, func, select, update
 
 from inspection_db.arguments import checked_text, time_or_now
 from inspection_db.engine import writing
 from inspection_db.errors import Conflict, InvalidInput, NotFound
-from inspection_db.models import Alarm
+from inspection_db.models import Alarm, Defect
 
 __all__ = [
     "ALARM_STATES",
@@ -63,9 +63,25 @@ class AlarmRow:
     cleared_at: datetime | None
     cleared_by: str | None
     revision: int
+    highway_code: str | None = None
+    """Where a ``defect`` alarm's asset is: its highway, direction and road chainage (m),
+    from the defect; None for the alarms of a robot or of the console."""
+    direction: str | None = None
+    chainage_m: float | None = None
 
 
-_FIELDS = tuple(AlarmRow.__slots__)
+_PLACE = ("highway_code", "direction", "chainage_m")
+_FIELDS = tuple(f for f in AlarmRow.__slots__ if f not in _PLACE)
+_DEFECT_ID = case((Alarm.kind == "defect", cast(Alarm.key, BigInteger)))
+"""A defect alarm's key is its defect's id (:mod:`inspection_db.condition_hook`); the CASE
+keeps other kinds' keys (``motor_overcurrent``) from ever being cast."""
+
+
+def _select() -> Select:
+    """Every field of :class:`AlarmRow`: the alarm's, and its defect's place if it has one."""
+    return select(
+        *(getattr(Alarm, f) for f in _FIELDS), *(getattr(Defect, f) for f in _PLACE)
+    ).outerjoin(Defect, Defect.id == _DEFECT_ID)
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,9 +103,7 @@ def _next_revision(conn: Connection) -> int:
 
 
 def _row(conn: Connection, alarm_id: int) -> AlarmRow:
-    row = conn.execute(
-        select(*(getattr(Alarm, f) for f in _FIELDS)).where(Alarm.id == alarm_id)
-    ).first()
+    row = conn.execute(_select().where(Alarm.id == alarm_id)).first()
     if row is None:
         raise NotFound(f"no alarm with id {alarm_id}")
     return AlarmRow(*row)
@@ -266,7 +280,7 @@ def list_alarms(
         raise InvalidInput(f"limit must be in 1..1000, got {limit}")
     if state is not None and state not in ALARM_STATES:
         raise InvalidInput(f"state must be one of {ALARM_STATES}, got {state!r}")
-    query = select(*(getattr(Alarm, f) for f in _FIELDS))
+    query = _select()
     if state is not None:
         query = query.where(Alarm.state == state)
     if live is not None:
@@ -287,12 +301,7 @@ def list_alarms(
 def alarm_changes(engine: Engine, after_revision: int, *, limit: int = 500) -> list[AlarmRow]:
     """The alarms changed since ``after_revision``, oldest change first (each once, as it
     is now); the last one's ``revision`` is where to look from next."""
-    query = (
-        select(*(getattr(Alarm, f) for f in _FIELDS))
-        .where(Alarm.revision > after_revision)
-        .order_by(Alarm.revision)
-        .limit(limit)
-    )
+    query = _select().where(Alarm.revision > after_revision).order_by(Alarm.revision).limit(limit)
     with engine.connect() as conn:
         return [AlarmRow(*row) for row in conn.execute(query)]
 

@@ -28,6 +28,7 @@ def test_an_alarm_is_raised_once_per_cause_acknowledged_once_and_cleared(engine)
         "no stream for 10 s",
         "active",
     )
+    assert (first.highway_code, first.direction, first.chainage_m) == (None, None, None)
     acked = acknowledge_alarm(engine, first.id, by="Operator Zhang", note="calling the crew")
     assert (acked.state, acked.acknowledged_by, acked.acknowledged_note) == (
         "acknowledged",

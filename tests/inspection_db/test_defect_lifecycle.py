@@ -15,6 +15,7 @@ from inspection_db import (
     InvalidInput,
     NotFound,
     acknowledge_defect,
+    alarm_changes,
     create_session,
     ensure_route,
     get_asset,
@@ -155,9 +156,18 @@ def test_a_fail_severity_defect_raises_an_alarm_that_closing_clears(engine, insp
     (alarm,) = list_alarms(engine).items
     assert (alarm.kind, alarm.key, alarm.state) == ("defect", str(_defect(engine).id), "active")
     assert "thin plate (escalated) on the panel at G4 up K12+012.0: 3.5 mm" in alarm.message
+    # The place, for a dashboard to name in its own language (no robot owns a defect).
+    assert (alarm.robot_id, alarm.highway_code, alarm.direction, alarm.chainage_m) == (
+        None,
+        "G4",
+        "up",
+        12012.0,
+    )
+    assert alarm_changes(engine, 0)[-1].chainage_m == 12012.0
     inspect(4.1, 180)
     (alarm,) = list_alarms(engine).items
     assert (alarm.state, alarm.cleared_by) == ("cleared", "closed by a later inspection")
+    assert alarm.highway_code == "G4"  # the history keeps the place
 
 
 def test_a_repair_ends_the_defect_and_starts_a_new_history(engine, inspect):
