@@ -17,12 +17,24 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime
 
-from sqlalchemy import BigInteger, Connection, Engine, Select, case, cast, func, select, update
+from sqlalchemy import (
+    BigInteger,
+    Connection,
+    Engine,
+    Row,
+    Select,
+    case,
+    cast,
+    func,
+    select,
+    update,
+)
 
 from inspection_db.arguments import checked_text, time_or_now
 from inspection_db.engine import writing
 from inspection_db.errors import Conflict, InvalidInput, NotFound
 from inspection_db.models import Alarm, Defect
+from inspection_db.records import MEASUREMENT_UNITS
 
 __all__ = [
     "ALARM_STATES",
@@ -68,19 +80,32 @@ class AlarmRow:
     from the defect; None for the alarms of a robot or of the console."""
     direction: str | None = None
     chainage_m: float | None = None
+    measurement_kind: str | None = None
+    """A ``defect`` alarm's reading as its defect has it now: the kind, the worst value and
+    the rule's threshold, in ``unit``; so a dashboard words it in its own language."""
+    worst_value: float | None = None
+    threshold: float | None = None
+    unit: str | None = None
 
 
-_PLACE = ("highway_code", "direction", "chainage_m")
-_FIELDS = tuple(f for f in AlarmRow.__slots__ if f not in _PLACE)
+_DEFECT = (
+    "highway_code",
+    "direction",
+    "chainage_m",
+    "measurement_kind",
+    "worst_value",
+    "threshold",
+)
+_FIELDS = tuple(f for f in AlarmRow.__slots__ if f not in (*_DEFECT, "unit"))
 _DEFECT_ID = case((Alarm.kind == "defect", cast(Alarm.key, BigInteger)))
 """A defect alarm's key is its defect's id (:mod:`inspection_db.condition_hook`); the CASE
 keeps other kinds' keys (``motor_overcurrent``) from ever being cast."""
 
 
 def _select() -> Select:
-    """Every field of :class:`AlarmRow`: the alarm's, and its defect's place if it has one."""
+    """The fields of :class:`AlarmRow` but ``unit``: the alarm's, and its defect's if any."""
     return select(
-        *(getattr(Alarm, f) for f in _FIELDS), *(getattr(Defect, f) for f in _PLACE)
+        *(getattr(Alarm, f) for f in _FIELDS), *(getattr(Defect, f) for f in _DEFECT)
     ).outerjoin(Defect, Defect.id == _DEFECT_ID)
 
 
@@ -90,6 +115,10 @@ class AlarmPage:
 
     items: list[AlarmRow]
     next_before_id: int | None
+
+
+def _alarm(row: Row) -> AlarmRow:
+    return AlarmRow(*row, unit=MEASUREMENT_UNITS.get(row.measurement_kind or ""))
 
 
 def _live_key(kind: str, robot_id: str | None, key: str) -> str:
@@ -106,7 +135,7 @@ def _row(conn: Connection, alarm_id: int) -> AlarmRow:
     row = conn.execute(_select().where(Alarm.id == alarm_id)).first()
     if row is None:
         raise NotFound(f"no alarm with id {alarm_id}")
-    return AlarmRow(*row)
+    return _alarm(row)
 
 
 def raise_alarm_in(
@@ -293,7 +322,7 @@ def list_alarms(
         query = query.where(Alarm.id < before_id)
     query = query.order_by(Alarm.id.desc()).limit(limit + 1)
     with engine.connect() as conn:
-        rows = [AlarmRow(*row) for row in conn.execute(query)]
+        rows = [_alarm(row) for row in conn.execute(query)]
     items = rows[:limit]
     return AlarmPage(items, items[-1].id if len(rows) > limit else None)
 
@@ -303,7 +332,7 @@ def alarm_changes(engine: Engine, after_revision: int, *, limit: int = 500) -> l
     is now); the last one's ``revision`` is where to look from next."""
     query = _select().where(Alarm.revision > after_revision).order_by(Alarm.revision).limit(limit)
     with engine.connect() as conn:
-        return [AlarmRow(*row) for row in conn.execute(query)]
+        return [_alarm(row) for row in conn.execute(query)]
 
 
 def alarm_revision(engine: Engine) -> int:

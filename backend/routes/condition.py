@@ -1,5 +1,6 @@
 """The condition strip of a highway stretch: measurements along road chainage with the rule
-limits, and the assets that fail now or are projected to, soonest first."""
+limits, and the assets that fail now or are projected to, soonest first; and the stretch the
+dashboard opens on (:mod:`backend.default_stretch`)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query
 
 import inspection_db as db
-from backend.deps import ArchiveDep, Viewer
+from backend.default_stretch import default_stretch
+from backend.deps import ArchiveDep, FleetDep, Viewer
 from backend.json_rows import jsonable
 from backend.routes.params import StoredText
 
@@ -43,3 +45,11 @@ async def condition_strip(
         worst=worst,
     )
     return jsonable(strip)
+
+
+@router.get("/default-stretch")
+async def condition_default_stretch(archive: ArchiveDep, fleet: FleetDep, _viewer: Viewer) -> dict:
+    """``{"stretch": …}``: where the fleet's robots inspect now or last did, else the archive's
+    newest inspection; ``null`` when the archive holds no session."""
+    found = await default_stretch(archive, fleet.statuses())
+    return {"stretch": found.as_json() if found else None}

@@ -23,6 +23,16 @@ export interface AlarmRow {
   /** What ended it: an event kind (`estop_reset`, `link_restored`) or the console's cause. */
   cleared_by: string | null;
   revision: number;
+  /** A defect alarm's place (its asset's highway, direction, road chainage in metres); null
+   * for a robot's alarm and the console's own. */
+  highway_code?: string | null;
+  direction?: string | null;
+  chainage_m?: number | null;
+  /** A defect alarm's reading as the defect has it now (the kind, worst value, threshold). */
+  measurement_kind?: string | null;
+  worst_value?: number | null;
+  threshold?: number | null;
+  unit?: string | null;
 }
 
 /** A rule's limit on a kind of reading: below (`min`) or above (`max`) `threshold` fails. */

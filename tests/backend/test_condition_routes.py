@@ -187,3 +187,22 @@ def test_an_alignment_import_is_refused_naming_row_and_field_and_nothing_is_stor
     assert reply.json()["stations"] == 3
     stored = get(backend, "/api/assets/alignment", highway="G30").json()
     assert stored["stations"][2] == [1220.0, 500020.0, 3400000.0, 80.0]
+
+
+def test_with_no_robot_the_default_stretch_is_the_road_of_the_archives_latest_inspection(
+    backend,
+):
+    stretch = get(backend, "/api/condition/default-stretch").json()["stretch"]
+    assert (stretch["source"], stretch["session_id"], stretch["robot_id"]) == (
+        "archive",
+        "Y3",
+        "R9",
+    )
+    assert (stretch["highway"], stretch["direction"]) == ("G30", "up")
+    # The road its readings cover: the 40 posts from K1+204, 4 m apart.
+    assert 1200.0 <= stretch["chainage_min"] <= 1204.0
+    assert 1356.0 <= stretch["chainage_max"] <= 1400.0
+    lo, hi = stretch["chainage_min"], stretch["chainage_max"]
+    strip = get(backend, "/api/condition/strip", highway="G30", direction="up",
+                chainage_min=lo, chainage_max=hi)  # fmt: skip
+    assert strip.json()["session_id"] == "Y3"

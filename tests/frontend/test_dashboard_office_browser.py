@@ -1,8 +1,13 @@
 """The office tabs in Debian's Chromium against the real backend, a simulated robot and an
-archive of four yearly inspections of one stretch: shared alarms seen by two pages (one
-acknowledges, the other shows it) and kept across a backend restart; the condition strip with
-its limit lines and an asset's history; a defect acknowledged in the page names the person;
-the audit lists a command with its person."""
+archive of four yearly inspections of one stretch: a defect's alarm named by its place in
+either language; shared alarms seen by two pages (one acknowledges, the other shows it) and
+kept across a backend restart; the condition strip with its limit lines and an asset's
+history, opening on the archive's latest stretch, then around the robot on its route, and
+keeping the person's own choice; a defect acknowledged in the page names the person; the
+audit lists a command with its person.
+
+The tests run in file order: the defect alarms are looked at before the e-stop test
+acknowledges every alarm, and the robot's session is started last."""
 
 from __future__ import annotations
 
@@ -45,6 +50,35 @@ def page(browser, backend):
 def open_tab(page, name: str) -> None:
     page.click(f"nav [data-tab='{name}']")
     expect(page.locator(f"[data-pane='{name}']")).to_be_visible()
+
+
+def choose_language(page, name: str) -> None:
+    page.click("nav [data-tab='settings']")
+    page.select_option("#settings select[name=language]", name)
+
+
+def test_a_defect_alarm_is_named_by_its_place_and_reading_in_either_language(page):
+    # The seeded archive's failing defects raised the alarms on the bar: no robot's, no
+    # console's, but an asset's on the road.
+    bar = page.locator("#alarms")
+    expect(bar.locator("strong")).to_have_text(re.compile(r"^ALARM G30 up K1\+\d{3}\.\d$"))
+    expect(bar).to_contain_text(
+        re.compile(r"defect — (plate|coating) thickness [\d.]+ µ?m+, limit")
+    )
+    expect(bar).not_to_contain_text("console")
+    open_tab(page, "alarms")
+    source = page.locator("#alarm-history tr[data-kind='defect'] [data-field='source']").first
+    expect(source).to_have_text(re.compile(r"^G30 up K1\+\d{3}\.\d$"))
+
+    choose_language(page, "zh")
+    expect(bar.locator("strong")).to_have_text(re.compile(r"^报警 G30 上行 K1\+\d{3}\.\d$"))
+    expect(bar).to_contain_text(re.compile(r"缺陷 — (板厚|涂层厚度) [\d.]+ µ?m+，限值"))
+    # No English word is left on the bar: only the highway's code, stakes and units.
+    assert re.findall(r"[A-Za-z]{3,}", bar.inner_text()) == [], bar.inner_text()
+    open_tab(page, "alarms")
+    expect(source).to_have_text(re.compile(r"^G30 上行 K1\+\d{3}\.\d$"))
+    row = page.locator("#alarm-history tr[data-kind='defect']").first
+    assert re.findall(r"[A-Za-z]{3,}", row.locator("td.msg").inner_text()) == []
 
 
 def test_an_alarm_is_shared_by_two_pages_acknowledged_once_and_kept_across_a_restart(
@@ -143,6 +177,32 @@ def test_only_assets_failing_within_the_months_given_are_ranked(page):
     assert set(fails.all_inner_texts()) == {"now"}
 
 
+def test_the_condition_tab_opens_on_the_archives_latest_stretch_and_keeps_a_choice(page):
+    # No robot of this console has inspected yet: the archive's newest inspection, Y3.
+    open_tab(page, "condition")
+    form = page.locator("#condition-form")
+    expect(form.locator("[name=highway]")).to_have_value("G30")
+    expect(form.locator("[name=direction]")).to_have_value("up")
+    expect(form.locator("[name=chainage_min]")).to_have_value(re.compile(r"^K1\+20\d\.\d$"))
+    expect(form.locator("[name=chainage_max]")).to_have_value(re.compile(r"^K1\+3\d\d\.\d$"))
+    expect(page.locator("#condition-summary")).to_contain_text("Y3")
+    expect(page.locator("#condition-strip [data-strip-kind] canvas").first).to_be_visible()
+    expect(page.locator("#condition-origin")).to_have_attribute("data-source", "archive")
+
+    # The person's own stretch is kept across a reload, and said to be theirs (no origin).
+    form.locator("[name=chainage_min]").fill("K1+300")
+    form.locator("[name=chainage_max]").fill("K1+360")
+    page.click("#condition-form button[type=submit]")
+    expect(page.locator("#condition-origin")).to_have_count(0)
+    page.reload()
+    expect(page.locator("#whoami")).to_be_visible(timeout=20_000)
+    open_tab(page, "condition")
+    expect(form.locator("[name=chainage_min]")).to_have_value("K1+300")
+    expect(form.locator("[name=chainage_max]")).to_have_value("K1+360")
+    expect(page.locator("#condition-summary")).to_contain_text("Y3")
+    expect(page.locator("#condition-origin")).to_have_count(0)
+
+
 def test_a_defect_acknowledged_in_the_defects_tab_names_the_person(page, backend, browser):
     operator = backend.accounts["operator"].name
     open_tab(page, "defects")
@@ -182,3 +242,57 @@ def test_the_audit_tab_lists_a_command_with_its_person_and_answer(page, backend)
     page.fill("#audit-form [name=person]", "nobody-of-this-crew")
     page.click("#audit-form button[type=submit]")
     expect(page.locator("#audit-table tr[data-action]")).to_have_count(0)
+
+
+ROBOT_ROUTE = {
+    "highway": "G4",
+    "direction": "down",
+    "start_chainage_m": 13000.0,
+    "length_m": 2000.0,
+}
+"""sim-a's route in the last test: road chainage runs down from K13+000 to K11+000."""
+
+
+def test_the_condition_tab_opens_around_the_robot_on_its_route_then_where_it_stopped(
+    browser, backend
+):
+    start = {"type": "start_session", "standard_profile": "cn", "route": ROBOT_ROUTE}
+    assert command(backend, start, "sim-a").json()["ack"]["status"] == "accepted"
+    session = wait_for(lambda: robot_status(backend, "sim-a")["session_id"], what="session")
+    # Held at the start, so the robot is where the window is drawn (1 km inside the route).
+    assert command(backend, {"type": "pause"}, "sim-a").json()["ack"]["status"] == "accepted"
+    with dashboard_page(browser, backend) as page:
+        open_tab(page, "condition")
+        form = page.locator("#condition-form")
+        expect(form.locator("[name=highway]")).to_have_value("G4")
+        expect(form.locator("[name=direction]")).to_have_value("down")
+        expect(form.locator("[name=chainage_min]")).to_have_value("K12+000.0")
+        expect(form.locator("[name=chainage_max]")).to_have_value("K13+000.0")
+        origin = page.locator("#condition-origin")
+        expect(origin).to_have_attribute("data-source", "robot")
+        expect(origin).to_have_text(
+            f"Opened on the road of sim-a's session {session}, around the robot."
+        )
+        expect(page.locator("#condition-summary")).to_be_visible()
+        # The person may still look elsewhere, and that choice outlives the default.
+        form.locator("[name=highway]").fill("G30")
+        form.locator("[name=direction]").select_option("up")
+        form.locator("[name=chainage_min]").fill("K1+200")
+        form.locator("[name=chainage_max]").fill("K1+400")
+        page.click("#condition-form button[type=submit]")
+        expect(page.locator("#condition-summary")).to_contain_text("Y3")
+        page.reload()
+        expect(page.locator("#whoami")).to_be_visible(timeout=20_000)
+        open_tab(page, "condition")
+        expect(form.locator("[name=highway]")).to_have_value("G30")
+        expect(page.locator("#condition-summary")).to_contain_text("Y3")
+
+    assert command(backend, {"type": "stop"}, "sim-a").json()["ack"]["status"] == "accepted"
+    wait_for(lambda: robot_status(backend, "sim-a")["session_id"] is None, what="session end")
+    with dashboard_page(browser, backend) as page:  # a browser that has chosen nothing
+        open_tab(page, "condition")
+        origin = page.locator("#condition-origin")
+        expect(origin).to_have_attribute("data-source", "last_session")
+        expect(origin).to_have_text(f"Opened where sim-a's last session {session} ended.")
+        expect(page.locator("#condition-form [name=highway]")).to_have_value("G4")
+        expect(page.locator("#condition-form [name=chainage_max]")).to_have_value("K13+000.0")

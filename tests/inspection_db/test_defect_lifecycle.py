@@ -163,6 +163,8 @@ def test_a_fail_severity_defect_raises_an_alarm_that_closing_clears(engine, insp
         "up",
         12012.0,
     )
+    assert (alarm.measurement_kind, alarm.worst_value, alarm.unit) == ("plate_thickness", 3.5, "mm")
+    assert f"limit {alarm.threshold:g} mm" in alarm.message
     assert alarm_changes(engine, 0)[-1].chainage_m == 12012.0
     inspect(4.1, 180)
     (alarm,) = list_alarms(engine).items

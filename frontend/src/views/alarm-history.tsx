@@ -6,10 +6,10 @@ import { useState } from "preact/hooks";
 import { ApiError } from "../api";
 import { may } from "../auth";
 import { formatClock, humanise } from "../format";
-import { t, type MessageKey } from "../i18n";
+import { nameOf, t, type MessageKey } from "../i18n";
 import type { AlarmRow } from "../office-types";
 import { store } from "../state";
-import { acknowledgeAlarms } from "./alarms";
+import { acknowledgeAlarms, alarmMessage, alarmSource } from "./alarms";
 import { dateText } from "./condition/strip-query";
 import { EmptyRow, HeaderRow, usePagedList } from "./paged-list";
 
@@ -38,15 +38,15 @@ function Acknowledge({ alarm }: { alarm: AlarmRow }) {
 
 function Row({ a }: { a: AlarmRow }) {
   return (
-    <tr data-alarm={a.id} data-state={a.state} class={`alarm-row alarm-${a.state}`}>
+    <tr data-alarm={a.id} data-state={a.state} data-kind={a.kind} class={`alarm-row alarm-${a.state}`}>
       <td>
         <span class={`state state-${a.state}`}>{t(`alarms.state.${a.state}`)}</span>
       </td>
-      <td class={`sev-${a.severity}`}>{a.severity}</td>
-      <td>{a.robot_id ?? t("alarms.console")}</td>
+      <td class={`sev-${a.severity}`}>{nameOf("severity", a.severity)}</td>
+      <td data-field="source">{alarmSource(a)}</td>
       <td>{humanise(a.kind)}</td>
       <td class="msg">
-        {a.message}
+        {alarmMessage(a)}
         {a.raise_count > 1 && <small>{t("alarms.repeated", { count: a.raise_count })}</small>}
       </td>
       <td>{when(a.raised_at)}</td>

@@ -5,10 +5,12 @@
 import { render } from "preact";
 import { api, ApiError } from "../api";
 import { may } from "../auth";
-import { formatClock } from "../format";
+import { formatClock, formatNumber, formatRoadChainage } from "../format";
 import { nameOf, t } from "../i18n";
 import type { AlarmRow } from "../office-types";
 import { store } from "../state";
+import { unitText } from "./condition/strip-query";
+import { kindName } from "./kind-names";
 
 const LOUD = new Set(["alarm", "fault"]);
 
@@ -22,6 +24,35 @@ interface Shown {
 
 function newestFirst(a: { t: string }, b: { t: string }): number {
   return b.t.localeCompare(a.t);
+}
+
+/**
+ * Whose or where an alarm is: a defect's place (`G4 up K12+345.0`, in the page's language),
+ * else its robot, else the console's own (an alarm of neither a road asset nor a robot).
+ */
+export function alarmSource(a: AlarmRow): string {
+  if (a.highway_code && a.direction && a.chainage_m != null) {
+    return t("alarms.place", {
+      highway: a.highway_code,
+      direction: nameOf("direction", a.direction),
+      chainage: formatRoadChainage(a.chainage_m),
+    });
+  }
+  return a.robot_id ?? t("alarms.console");
+}
+
+/** What an alarm says: a defect's reading against its limit in the page's language, else the
+ * message as raised (the robot's words, or the console's). */
+export function alarmMessage(a: AlarmRow): string {
+  if (a.kind === "defect" && a.measurement_kind && a.worst_value != null && a.threshold != null) {
+    const unit = unitText(a.unit ?? "");
+    return t("alarms.defectReading", {
+      kind: kindName(a.measurement_kind),
+      worst: formatNumber(a.worst_value, 2, unit),
+      threshold: formatNumber(a.threshold, 2, unit),
+    });
+  }
+  return a.message;
 }
 
 /** The shared alarms still waiting for someone, newest first. */
@@ -80,10 +111,10 @@ export function renderAlarms(bar: HTMLElement): void {
     })),
     ...shared.map((a) => ({
       severity: a.severity,
-      robot: a.robot_id ?? t("alarms.console"),
+      robot: alarmSource(a),
       t: a.last_raised_at,
       what: nameOf("event", a.kind),
-      message: a.message,
+      message: alarmMessage(a),
     })),
   ].sort(newestFirst);
   bar.hidden = shown.length === 0;

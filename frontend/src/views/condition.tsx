@@ -1,7 +1,9 @@
 // The condition strip of a highway stretch: the latest inspection's readings along road
 // chainage with the rules' limit lines (uPlot), the worst assets ranked (optionally only
-// those failing within N months), and a clicked asset's history across inspections.
-import { useState } from "preact/hooks";
+// those failing within N months), and a clicked asset's history across inspections. It opens
+// on the stretch last asked for in this browser, else on the console's default: where the
+// fleet's robots inspect now or last did, else the archive's newest inspection.
+import { useEffect, useState } from "preact/hooks";
 import { api, ApiError, query } from "../api";
 import { formatChainage, formatNumber } from "../format";
 import { t, type MessageKey } from "../i18n";
@@ -9,6 +11,7 @@ import type { ConditionStrip, RankedAsset } from "../office-types";
 import { AssetHistory } from "./condition/asset-history";
 import { StripChart } from "./condition/strip-chart";
 import { dateText, lossText, stripQueryOf } from "./condition/strip-query";
+import { chooseStretch, chosenStretch, fieldsOfStretch, type DefaultStretch, type StretchFields } from "./condition/stretch-choice";
 import { kindName } from "./kind-names";
 import { EmptyRow, fieldsOf, HeaderRow } from "./paged-list";
 
@@ -46,41 +49,94 @@ function unitOf(strip: ConditionStrip, kind: string): string {
   return strip.series.find((s) => s.kind === kind)?.unit ?? "";
 }
 
+function originText(d: DefaultStretch): string {
+  return t(`condition.origin.${d.source}`, { robot: d.robot_id, session: d.session_id });
+}
+
 export function ConditionView() {
+  const [fields, setFields] = useState<StretchFields>(() => chosenStretch() ?? { direction: "up" });
+  const [origin, setOrigin] = useState<DefaultStretch | null>(null);
   const [strip, setStrip] = useState<ConditionStrip | null>(null);
   const [error, setError] = useState<string | null>(null);
   const [asset, setAsset] = useState<number | null>(null);
 
-  const submit = async (e: SubmitEvent) => {
-    e.preventDefault();
+  const show = async (shown: StretchFields) => {
     setError(null);
     try {
-      const q = stripQueryOf(fieldsOf(e.currentTarget as HTMLFormElement));
+      const q = stripQueryOf(shown);
       setStrip(await api.get<ConditionStrip>(`/api/condition/strip${query({ ...q, worst: 50 })}`));
       setAsset(null);
+      return true;
     } catch (err) {
       setError(err instanceof ApiError || err instanceof RangeError ? err.message : String(err));
+      return false;
     }
   };
+
+  // The stretch chosen before, or the console's default; the form stays the person's to change.
+  useEffect(() => {
+    if (chosenStretch()) {
+      void show(fields);
+      return;
+    }
+    api
+      .get<{ stretch: DefaultStretch | null }>("/api/condition/default-stretch")
+      .then(({ stretch }) => {
+        if (!stretch) return;
+        const opened = fieldsOfStretch(stretch);
+        setFields(opened);
+        setOrigin(stretch);
+        void show(opened);
+      })
+      .catch((err) => setError(err instanceof ApiError ? err.message : String(err)));
+  }, []);
+
+  const submit = async (e: SubmitEvent) => {
+    e.preventDefault();
+    const typed = fieldsOf(e.currentTarget as HTMLFormElement);
+    setFields(typed);
+    if (await show(typed)) {
+      chooseStretch(typed);
+      setOrigin(null);
+    }
+  };
+  const edit = (e: Event) => {
+    const input = e.currentTarget as HTMLInputElement | HTMLSelectElement;
+    setFields((now) => ({ ...now, [input.name]: input.value }));
+  };
+  const value = (name: string) => fields[name] ?? "";
 
   return (
     <>
       <section class="panel">
         <h2>{t("condition.title")}</h2>
         <form class="filters" id="condition-form" onSubmit={(e) => void submit(e)}>
-          <input name="highway" placeholder={t("condition.highway")} size={6} />
-          <select name="direction">
+          <input name="highway" placeholder={t("condition.highway")} size={6} value={value("highway")} onInput={edit} />
+          <select name="direction" value={value("direction") || "up"} onChange={edit}>
             <option value="up">{t("condition.up")}</option>
             <option value="down">{t("condition.down")}</option>
           </select>
-          <input name="chainage_min" placeholder={t("condition.from")} size={9} />
-          <input name="chainage_max" placeholder={t("condition.to")} size={9} />
+          <input name="chainage_min" placeholder={t("condition.from")} size={9} value={value("chainage_min")} onInput={edit} />
+          <input name="chainage_max" placeholder={t("condition.to")} size={9} value={value("chainage_max")} onInput={edit} />
           <label>
-            {t("condition.failsWithin")} <input name="fails_within_months" type="number" min={0} max={600} style="width:5em" />
+            {t("condition.failsWithin")} <input
+              name="fails_within_months"
+              type="number"
+              min={0}
+              max={600}
+              style="width:5em"
+              value={value("fails_within_months")}
+              onInput={edit}
+            />
           </label>
           <button type="submit">{t("condition.show")}</button>
         </form>
         {error && <p class="error">{error}</p>}
+        {origin && (
+          <p class="muted" id="condition-origin" data-source={origin.source}>
+            {originText(origin)}
+          </p>
+        )}
         {strip && (
           <p class="muted" id="condition-summary">
             {strip.session_id
