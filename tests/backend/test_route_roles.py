@@ -175,6 +175,7 @@ CASES: dict[tuple[str, str], tuple[str, dict | None, str]] = {
         None,
         "viewer",
     ),
+    ("GET", "/api/condition/default-stretch"): ("/api/condition/default-stretch", None, "viewer"),
     ("GET", "/api/alarms"): ("/api/alarms", None, "viewer"),
     ("POST", "/api/alarms/{alarm_id}/acknowledge"): (
         "/api/alarms/999/acknowledge",
