@@ -190,17 +190,30 @@ def test_the_condition_tab_opens_on_the_archives_latest_stretch_and_keeps_a_choi
     expect(page.locator("#condition-origin")).to_have_attribute("data-source", "archive")
 
     # The person's own stretch is kept across a reload, and said to be theirs (no origin).
-    form.locator("[name=chainage_min]").fill("K1+300")
-    form.locator("[name=chainage_max]").fill("K1+360")
+    form.locator("[name=chainage_min]").fill("K1+200")
+    form.locator("[name=chainage_max]").fill("K1+300")
     page.click("#condition-form button[type=submit]")
     expect(page.locator("#condition-origin")).to_have_count(0)
     page.reload()
     expect(page.locator("#whoami")).to_be_visible(timeout=20_000)
     open_tab(page, "condition")
-    expect(form.locator("[name=chainage_min]")).to_have_value("K1+300")
-    expect(form.locator("[name=chainage_max]")).to_have_value("K1+360")
+    expect(form.locator("[name=chainage_min]")).to_have_value("K1+200")
+    expect(form.locator("[name=chainage_max]")).to_have_value("K1+300")
     expect(page.locator("#condition-summary")).to_contain_text("Y3")
     expect(page.locator("#condition-origin")).to_have_count(0)
+
+    # The strip it opens on reads in 中文 too: charts, legend, ranked assets, an asset's title.
+    choose_language(page, "zh")
+    open_tab(page, "condition")
+    coating = page.locator("#condition-strip [data-strip-kind='coating_thickness']")
+    expect(coating.locator(".u-legend")).to_contain_text("不合格 限值 61")
+    page.locator("#condition-worst tbody tr").first.click()
+    expect(page.locator("#asset-history h3")).to_have_text(
+        re.compile(r"^(立柱|护栏板).*G30 上行 K1")
+    )
+    for part in ("[data-pane='condition'] section.panel >> nth=0", "#condition-worst"):
+        text = page.locator(part).inner_text()
+        assert re.findall(r"[A-Za-z]{3,}", text) == [], text
 
 
 def test_a_defect_acknowledged_in_the_defects_tab_names_the_person(page, backend, browser):

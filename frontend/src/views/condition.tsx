@@ -6,7 +6,7 @@
 import { useEffect, useState } from "preact/hooks";
 import { api, ApiError, query } from "../api";
 import { formatChainage, formatNumber } from "../format";
-import { t, type MessageKey } from "../i18n";
+import { nameOf, t, type MessageKey } from "../i18n";
 import type { ConditionStrip, RankedAsset } from "../office-types";
 import { AssetHistory } from "./condition/asset-history";
 import { StripChart } from "./condition/strip-chart";
@@ -38,7 +38,7 @@ function WorstRow(props: { a: RankedAsset; unit: string; selected: boolean; pick
       <td>{formatChainage(a.chainage_m)}</td>
       <td>{kindName(a.kind)}</td>
       <td class="num">{formatNumber(a.latest_worst, 2)}</td>
-      <td>{`${a.limit.severity} ${a.limit.threshold}`}</td>
+      <td>{`${nameOf("verdict", a.limit.severity)} ${a.limit.threshold}`}</td>
       <td data-field="loss">{loss ?? t("condition.notEnough")}</td>
       <td data-field="fails">{a.failing_now ? t("condition.failingNow") : dateText(a.fails_at)}</td>
     </tr>

@@ -3,7 +3,7 @@
 import { useEffect, useState } from "preact/hooks";
 import { api, ApiError } from "../../api";
 import { formatChainage, formatNumber } from "../../format";
-import { t, type MessageKey } from "../../i18n";
+import { nameOf, t, type MessageKey } from "../../i18n";
 import type { AssetDetail, KindHistory } from "../../office-types";
 import { kindName } from "../kind-names";
 import { HeaderRow } from "../paged-list";
@@ -26,7 +26,7 @@ function Kind({ history }: { history: KindHistory }) {
       {history.crossings.map((c) => (
         <p class="crossing" data-field="crossing" data-rule={c.limit.rule_id}>
           {t("condition.crossing", {
-            severity: c.limit.severity,
+            severity: nameOf("verdict", c.limit.severity),
             threshold: `${c.limit.threshold} ${unit}`,
             date: c.projected_at ? dateText(c.projected_at) : t("condition.noProjection"),
           })}
@@ -64,9 +64,9 @@ export function AssetHistory({ assetId }: { assetId: number }) {
     <div id="asset-history" data-asset={asset.id}>
       <h3>
         {t("condition.assetTitle", {
-          kind: asset.kind,
+          kind: nameOf("asset", asset.kind),
           highway: asset.highway_code,
-          direction: asset.direction,
+          direction: nameOf("direction", asset.direction),
           chainage: formatChainage(asset.chainage_m),
         })}
       </h3>

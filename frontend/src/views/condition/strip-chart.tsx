@@ -1,7 +1,7 @@
 // One kind of reading along road chainage with its rules' limit lines, on uPlot.
 import { useMemo } from "preact/hooks";
 import { formatChainage } from "../../format";
-import { t } from "../../i18n";
+import { language, nameOf, t } from "../../i18n";
 import type { StripSeries } from "../../office-types";
 import { UPlotChart, type PlotData, type PlotOptions } from "../../uplot-chart";
 import { kindName } from "../kind-names";
@@ -27,7 +27,7 @@ function options(series: StripSeries): PlotOptions {
         points: { show: true, size: 5, fill: "#1f5fa8" },
       },
       ...series.limits.map((l) => ({
-        label: t("condition.limit", { severity: l.severity, threshold: `${l.threshold} ${unit}` }),
+        label: t("condition.limit", { severity: nameOf("verdict", l.severity), threshold: `${l.threshold} ${unit}` }),
         stroke: LIMIT_COLOURS[l.severity] ?? "#44505c",
         dash: [6, 4],
         width: 1.5,
@@ -38,7 +38,8 @@ function options(series: StripSeries): PlotOptions {
 }
 
 export function StripChart({ series }: { series: StripSeries }) {
-  const opts = useMemo(() => options(series), [series]);
+  // Rebuilt in the page's language when it changes (uPlot draws its labels once).
+  const opts = useMemo(() => options(series), [series, language()]);
   const data = useMemo(() => stripColumns(series) as unknown as PlotData, [series]);
   return (
     <figure class="strip-chart" data-strip-kind={series.kind} data-limits={series.limits.length} data-points={series.points.length}>
