@@ -229,8 +229,10 @@ def _events_and_telemetry(engine, session_id: str, n: int = 2000) -> None:
                         {"from": "tracking", "to": "obstacle_crossing", "chainage_m": 4.0 * i})
         )  # fmt: skip
         items.append(
-            IngestTelemetry("robot-1", "boot-records", session_id, t, "tracking", 4.0 * i, 0.7,
-                            0.7, 30.2, 25.1, 25.0, 2.1, 0.8)
+            IngestTelemetry(robot_id="robot-1", boot_id="boot-records", session_id=session_id,
+                            t=t, mode="tracking", chainage_m=4.0 * i, speed_mps=0.7,
+                            speed_cmd_mps=0.7, range_m=30.2, control_distance_m=25.1,
+                            control_distance_target_m=25.0, motor_current_a=2.1, battery_soc=0.8)
         )  # fmt: skip
     for start in range(0, len(items), BATCH):
         ingest(engine, items[start : start + BATCH])

@@ -121,6 +121,7 @@ from inspection_db.records import (
     IngestMeasurement,
     IngestRejected,
     IngestTelemetry,
+    TelemetryFrame,
 )
 from inspection_db.register import (
     ASSET_KINDS,
@@ -238,6 +239,7 @@ __all__ = [
     "StripPoint",
     "StripSeries",
     "TelemetryBucket",
+    "TelemetryFrame",
     "TelemetryRow",
     "Trend",
     "account_with_hash",

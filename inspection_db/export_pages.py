@@ -8,8 +8,7 @@ before the page is handed out, so a slow download pins no connection and no snap
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
-from datetime import datetime
+from dataclasses import dataclass, fields
 from typing import Any
 
 from sqlalchemy import Engine, select
@@ -17,7 +16,7 @@ from sqlalchemy import Engine, select
 from inspection_db.defects import DefectRow, list_defects
 from inspection_db.event_log import EventRow, list_events
 from inspection_db.models import TelemetrySample
-from inspection_db.queries import TELEMETRY_FIELDS
+from inspection_db.records import TelemetryFrame
 
 __all__ = ["TelemetryRow", "defect_pages", "event_pages", "telemetry_pages"]
 
@@ -25,26 +24,13 @@ _PAGE = 1000
 
 
 @dataclass(frozen=True, slots=True)
-class TelemetryRow:
-    """One frame of a session's archived telemetry track (about one a second)."""
+class TelemetryRow(TelemetryFrame):
+    """One frame of a session's archived telemetry track (about one a second), with its id."""
 
     id: int
-    robot_id: str
-    boot_id: str
-    t: datetime
-    mode: str
-    chainage_m: float
-    """Metres driven from the session's start (odometry), like a record's."""
-    speed_mps: float
-    speed_cmd_mps: float
-    range_m: float | None
-    control_distance_m: float | None
-    control_distance_target_m: float
-    motor_current_a: float
-    battery_soc: float
 
 
-_TELEMETRY_COLUMNS = ("id", "robot_id", "boot_id", "t", "mode", *TELEMETRY_FIELDS)
+_TELEMETRY_COLUMNS = tuple(f.name for f in fields(TelemetryRow))
 
 
 def telemetry_pages(
@@ -67,7 +53,7 @@ def telemetry_pages(
         yield [TelemetryRow(*row) for row in rows]
         if len(rows) < page_size:
             return
-        after = rows[-1][0]
+        after = rows[-1].id
 
 
 def event_pages(engine: Engine, session_id: str) -> Iterator[list[EventRow]]:

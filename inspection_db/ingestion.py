@@ -13,7 +13,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Iterable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from datetime import UTC, datetime
 from typing import Any
 
@@ -459,6 +459,9 @@ def _add_event(e: IngestEvent, rows: _Rows, work: _Batch) -> None:
     )
 
 
+_TELEMETRY_COLUMNS = tuple(f.name for f in fields(IngestTelemetry))
+
+
 def _add_telemetry(
     f: IngestTelemetry, known_session: bool, rows: _Rows, result: IngestResult
 ) -> None:
@@ -466,7 +469,7 @@ def _add_telemetry(
     if problem is not None:
         result.telemetry_invalid.append(problem)
         return
-    row = {k: getattr(f, k) for k in IngestTelemetry.__slots__}
+    row = {k: getattr(f, k) for k in _TELEMETRY_COLUMNS}
     row["session_id"] = f.session_id if known_session else None
     row["t_second"] = math.floor(f.t.timestamp())
     rows.telemetry.append(row)

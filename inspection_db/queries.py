@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from dataclasses import fields as dataclass_fields
 from datetime import UTC, datetime
 from typing import Any
 
@@ -18,7 +19,7 @@ from sqlalchemy import Engine, func, or_, select
 from inspection_db.column_types import MAX_BIGINT
 from inspection_db.errors import InvalidInput
 from inspection_db.models import FailedReading, Measurement, TelemetrySample
-from inspection_db.records import MEASUREMENT_UNITS
+from inspection_db.records import MEASUREMENT_UNITS, TelemetryFrame
 from inspection_db.rules import VERDICTS
 
 __all__ = [
@@ -34,16 +35,11 @@ __all__ = [
     "telemetry_buckets",
 ]
 
-TELEMETRY_FIELDS = (
-    "chainage_m",
-    "speed_mps",
-    "speed_cmd_mps",
-    "range_m",
-    "control_distance_m",
-    "control_distance_target_m",
-    "motor_current_a",
-    "battery_soc",
+_WHOSE_WHEN = ("robot_id", "boot_id", "t", "mode")
+TELEMETRY_FIELDS = tuple(
+    f.name for f in dataclass_fields(TelemetryFrame) if f.name not in _WHOSE_WHEN
 )
+"""A telemetry frame's numeric values (the track's min and max are of these)."""
 _MAX_PAGE = 1000
 
 

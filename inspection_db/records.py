@@ -25,6 +25,7 @@ __all__ = [
     "IngestMeasurement",
     "IngestRejected",
     "IngestTelemetry",
+    "TelemetryFrame",
 ]
 
 MEASUREMENT_UNITS: Mapping[str, str] = {
@@ -85,16 +86,17 @@ class IngestEvent:
 
 
 @dataclass(frozen=True, slots=True)
-class IngestTelemetry:
-    """One live telemetry frame; the archive keeps the first frame of each second per robot
-    and boot (a robot's clock may start again at a new boot)."""
+class TelemetryFrame:
+    """A telemetry frame as the archive keeps it: whose, when, and what it said. The one
+    definition of its fields, shared by what ingest takes (:class:`IngestTelemetry`) and what
+    a session's track gives back (``inspection_db.export_pages.TelemetryRow``)."""
 
     robot_id: str
     boot_id: str
-    session_id: str | None
     t: datetime
     mode: str
     chainage_m: float
+    """Metres driven from the session's start (odometry), like a record's."""
     speed_mps: float
     speed_cmd_mps: float
     range_m: float | None
@@ -102,6 +104,14 @@ class IngestTelemetry:
     control_distance_target_m: float
     motor_current_a: float
     battery_soc: float
+
+
+@dataclass(frozen=True, slots=True)
+class IngestTelemetry(TelemetryFrame):
+    """One live telemetry frame; the archive keeps the first frame of each second per robot
+    and boot (a robot's clock may start again at a new boot)."""
+
+    session_id: str | None
 
 
 @dataclass(frozen=True, slots=True)
