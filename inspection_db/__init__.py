@@ -121,6 +121,7 @@ from inspection_db.records import (
     IngestMeasurement,
     IngestRejected,
     IngestTelemetry,
+    MeasurementRecord,
     TelemetryFrame,
 )
 from inspection_db.register import (
@@ -223,6 +224,7 @@ __all__ = [
     "KindHistory",
     "Limit",
     "MeasurementPage",
+    "MeasurementRecord",
     "MeasurementRow",
     "NotFound",
     "PostRow",

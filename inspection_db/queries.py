@@ -19,7 +19,7 @@ from sqlalchemy import Engine, func, or_, select
 from inspection_db.column_types import MAX_BIGINT
 from inspection_db.errors import InvalidInput
 from inspection_db.models import FailedReading, Measurement, TelemetrySample
-from inspection_db.records import MEASUREMENT_UNITS, TelemetryFrame
+from inspection_db.records import MEASUREMENT_UNITS, MeasurementRecord, TelemetryFrame
 from inspection_db.rules import VERDICTS
 
 __all__ = [
@@ -44,24 +44,15 @@ _MAX_PAGE = 1000
 
 
 @dataclass(frozen=True, slots=True)
-class MeasurementRow:
-    """One stored measurement with its verdict."""
+class MeasurementRow(MeasurementRecord):
+    """One stored measurement with its id and verdict."""
 
     id: int
-    robot_id: str
-    boot_id: str
-    seq: int
-    session_id: str
-    t: datetime
-    kind: str
-    value: float
-    unit: str
-    chainage_m: float
-    post_number: int | None
-    sensor: str
-    quality: float
     verdict: str
     rule_id: str | None
+
+
+_MEASUREMENT_COLUMNS = tuple(f.name for f in dataclass_fields(MeasurementRow))
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,9 +131,7 @@ def find_measurements(
     _check_choice("kind", kind, tuple(MEASUREMENT_UNITS))
     _check_choice("verdict", verdict, VERDICTS)
     m = Measurement
-    query = select(*(getattr(m, f) for f in MeasurementRow.__slots__)).where(
-        m.session_id == session_id
-    )
+    query = select(*(getattr(m, f) for f in _MEASUREMENT_COLUMNS)).where(m.session_id == session_id)
     if chainage_min_m is not None:
         query = query.where(m.chainage_m >= chainage_min_m)
     if chainage_max_m is not None:

@@ -25,6 +25,7 @@ __all__ = [
     "IngestMeasurement",
     "IngestRejected",
     "IngestTelemetry",
+    "MeasurementRecord",
     "TelemetryFrame",
 ]
 
@@ -53,8 +54,10 @@ boot can have this id: a robot API identifier starts with a letter or digit."""
 
 
 @dataclass(frozen=True, slots=True)
-class IngestMeasurement:
-    """One inspection record (stream kind ``record``)."""
+class MeasurementRecord:
+    """An inspection record as the archive keeps it: whose, when, what and where. The one
+    definition of its fields, shared by what ingest takes (:class:`IngestMeasurement`) and what
+    a query gives back (``inspection_db.queries.MeasurementRow``)."""
 
     robot_id: str
     boot_id: str
@@ -67,6 +70,13 @@ class IngestMeasurement:
     chainage_m: float
     post_number: int | None
     sensor: str
+    quality: float
+
+
+@dataclass(frozen=True, slots=True)
+class IngestMeasurement(MeasurementRecord):
+    """One inspection record (stream kind ``record``); ``quality`` 1 unless the robot says."""
+
     quality: float = 1.0
 
 
