@@ -78,7 +78,7 @@ def test_a_defect_alarm_is_named_by_its_place_and_reading_in_either_language(pag
     open_tab(page, "alarms")
     expect(source).to_have_text(re.compile(r"^G30 上行 K1\+\d{3}\.\d$"))
     row = page.locator("#alarm-history tr[data-kind='defect']").first
-    assert re.findall(r"[A-Za-z]{3,}", row.locator("td.msg").inner_text()) == []
+    assert re.findall(r"[A-Za-z]{3,}", row.inner_text()) == [], row.inner_text()
 
 
 def test_an_alarm_is_shared_by_two_pages_acknowledged_once_and_kept_across_a_restart(

@@ -44,7 +44,7 @@ function Row({ a }: { a: AlarmRow }) {
       </td>
       <td class={`sev-${a.severity}`}>{nameOf("severity", a.severity)}</td>
       <td data-field="source">{alarmSource(a)}</td>
-      <td>{humanise(a.kind)}</td>
+      <td>{nameOf("event", a.kind)}</td>
       <td class="msg">
         {alarmMessage(a)}
         {a.raise_count > 1 && <small>{t("alarms.repeated", { count: a.raise_count })}</small>}
