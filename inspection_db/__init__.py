@@ -122,6 +122,8 @@ from inspection_db.records import (
     IngestMeasurement,
     IngestRejected,
     IngestTelemetry,
+    MeasurementRecord,
+    TelemetryFrame,
 )
 from inspection_db.register import (
     ASSET_KINDS,
@@ -223,6 +225,7 @@ __all__ = [
     "KindHistory",
     "Limit",
     "MeasurementPage",
+    "MeasurementRecord",
     "MeasurementRow",
     "NotFound",
     "PostRow",
@@ -239,6 +242,7 @@ __all__ = [
     "StripPoint",
     "StripSeries",
     "TelemetryBucket",
+    "TelemetryFrame",
     "TelemetryRow",
     "Trend",
     "account_with_hash",

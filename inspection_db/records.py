@@ -25,6 +25,8 @@ __all__ = [
     "IngestMeasurement",
     "IngestRejected",
     "IngestTelemetry",
+    "MeasurementRecord",
+    "TelemetryFrame",
 ]
 
 MEASUREMENT_UNITS: Mapping[str, str] = {
@@ -52,8 +54,10 @@ boot can have this id: a robot API identifier starts with a letter or digit."""
 
 
 @dataclass(frozen=True, slots=True)
-class IngestMeasurement:
-    """One inspection record (stream kind ``record``)."""
+class MeasurementRecord:
+    """An inspection record as the archive keeps it: whose, when, what and where. The one
+    definition of its fields, shared by what ingest takes (:class:`IngestMeasurement`) and what
+    a query gives back (``inspection_db.queries.MeasurementRow``)."""
 
     robot_id: str
     boot_id: str
@@ -66,6 +70,13 @@ class IngestMeasurement:
     chainage_m: float
     post_number: int | None
     sensor: str
+    quality: float
+
+
+@dataclass(frozen=True, slots=True)
+class IngestMeasurement(MeasurementRecord):
+    """One inspection record (stream kind ``record``); ``quality`` 1 unless the robot says."""
+
     quality: float = 1.0
 
 
@@ -85,16 +96,17 @@ class IngestEvent:
 
 
 @dataclass(frozen=True, slots=True)
-class IngestTelemetry:
-    """One live telemetry frame; the archive keeps the first frame of each second per robot
-    and boot (a robot's clock may start again at a new boot)."""
+class TelemetryFrame:
+    """A telemetry frame as the archive keeps it: whose, when, and what it said. The one
+    definition of its fields, shared by what ingest takes (:class:`IngestTelemetry`) and what
+    a session's track gives back (``inspection_db.export_pages.TelemetryRow``)."""
 
     robot_id: str
     boot_id: str
-    session_id: str | None
     t: datetime
     mode: str
     chainage_m: float
+    """Metres driven from the session's start (odometry), like a record's."""
     speed_mps: float
     speed_cmd_mps: float
     range_m: float | None
@@ -102,6 +114,14 @@ class IngestTelemetry:
     control_distance_target_m: float
     motor_current_a: float
     battery_soc: float
+
+
+@dataclass(frozen=True, slots=True)
+class IngestTelemetry(TelemetryFrame):
+    """One live telemetry frame; the archive keeps the first frame of each second per robot
+    and boot (a robot's clock may start again at a new boot)."""
+
+    session_id: str | None
 
 
 @dataclass(frozen=True, slots=True)
