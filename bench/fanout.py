@@ -40,8 +40,9 @@ robots sent (10 Hz each) that a dashboard never got (a slow dashboard loses fram
 the robots). `estop_*_ms`: from the E-STOP API call (`POST /api/robots/{id}/commands`, no
 token, as any crew member may) to the robot's stamp of its first telemetry frame that shows
 the torque cut (`estop_latched` and a motor current of 0 A); the robot sends telemetry at
-10 Hz, so up to 100 ms of it is the wait for the next frame, and the cut itself waits for
-the robot's next control tick (0.2 s while tracking). `estop_latch_*_ms` is to the first
+10 Hz, so up to 100 ms of it is the wait for the next frame (the simulated drives' current
+is 0 A from the moment the robot accepts the e-stop, so the first latched frame shows the
+cut). `estop_latch_*_ms` is to the first
 frame that shows the latch (`estop_latched`, mode `estop`), `estop_ack_*_ms` the API call's
 own answer (the robot took the latch), `estop_seen_*_ms` the first dashboard's receipt of
 the cut frame. `*_cpu_pct` are each process's share of one core over the run (the

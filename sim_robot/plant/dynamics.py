@@ -88,6 +88,8 @@ class RobotDynamics:
         """Mean acceleration over the last :meth:`step` (speed change / dt)."""
         self.torque_nm = 0.0
         self.current_a = 0.0
+        self.torque_cut = False
+        """The drivers' safe torque off is active (:meth:`cut_torque`): no torque, brake on."""
         self.overcurrent = False
         self.stalled = False
         self.at_route_end = False
@@ -174,9 +176,27 @@ class RobotDynamics:
             return step_climb_slope(x, self.p.wheel_radius_m), x0, 0.0, i
         return 0.0, x0, x - x0, i
 
+    # -- the safety relay ------------------------------------------------------
+    def cut_torque(self) -> None:
+        """Safe torque off, now (a stop of category 0, IEC 60204-1): the safety relay drops
+        the drivers' power stage and applies the brake at this instant, not at the next
+        set-point. The hub torque and the motor current are zero from here, the FOC
+        integrator is cleared, and every :meth:`step` runs without torque and braked,
+        whatever its set-point, until :meth:`release_torque_cut`."""
+        self.torque_cut = True
+        self.torque_nm = self.current_a = self._integral_n = 0.0
+        self.stalled = False
+
+    def release_torque_cut(self) -> None:
+        """Close the safety relay: the set-points drive the hubs again."""
+        self.torque_cut = False
+
     # -- stepping --------------------------------------------------------------
     def step(self, speed_cmd: float, torque_enabled: bool, brake: bool, dt_s: float) -> None:
-        """Advance by ``dt_s`` under one FOC speed set-point (adaptive sub-steps)."""
+        """Advance by ``dt_s`` under one FOC speed set-point (adaptive sub-steps); while the
+        torque is cut, without torque and braked."""
+        if self.torque_cut:
+            torque_enabled, brake = False, True
         if not torque_enabled:
             self.overcurrent = False
             self._oc_timer_s = 0.0

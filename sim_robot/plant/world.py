@@ -106,6 +106,14 @@ class PlantWorld:
         """The odometry latched at the last echo since the last sample (None: no echo)."""
         self._wheel_travel_m = 0.0
 
+    def cut_torque(self) -> None:
+        """The safety relay: the drives' torque off and the brake on, now (see
+        :meth:`RobotDynamics.cut_torque`)."""
+        self.robot.cut_torque()
+
+    def release_torque_cut(self) -> None:
+        self.robot.release_torque_cut()
+
     def step(
         self,
         speed_mps: float,

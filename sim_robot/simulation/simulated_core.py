@@ -8,8 +8,10 @@ turned into the motion stack's own requests each tick (``estop``, ``pause``,
 while the runtime decides *whether* the robot may move. Control events and
 inspection readings become contract events and records. The sensors are sampled
 at the end of each tick, so the status reports the robot as it is now (that sample
-is the one the stack acts on next); an e-stop is handed to the stack between ticks
-(:meth:`ClosedLoopCore.cut`) and takes hold of the plant from that moment.
+is the one the stack acts on next); the motor current is the drivers' own reading, as it
+is at this moment. An e-stop is handed to the stack between ticks
+(:meth:`ClosedLoopCore.cut`) and opens the plant's safety relay there and then: no drive
+torque, 0 A and the brake on from that instant (a stop of category 0) until the latch lifts.
 
 Every session starts a fresh closed loop of its scenario, built for the session's stretch
 of the scenario's road (:mod:`~sim_robot.simulation.stretch`): the simulated robot is set
@@ -217,9 +219,9 @@ class ClosedLoopCore:
         """Ask the stack for what the gate allows; it refuses what its mode does not."""
         mode = Mode(self._loop.stack.mode.value)
         if gate is Gate.CUT:
-            if mode is not Mode.ESTOP:
-                self._loop.request("estop")
+            self.cut()
             return
+        self._loop.robot.release_torque_cut()
         if mode is Mode.ESTOP:
             self._loop.request("reset_estop")
         elif mode is Mode.FAULT:
@@ -234,8 +236,12 @@ class ClosedLoopCore:
                 self._loop.request("resume")
 
     def cut(self) -> None:
+        """The stack's e-stop, and the plant's safety relay opened at this instant: the
+        drives' torque and current are zero and the brake holds from here, not from the
+        next tick's set-point (the runtime's latch keeps the relay open until it lifts)."""
         if self._loop.stack.mode is not Mode.ESTOP:
             self._loop.request("estop")
+        self._loop.robot.cut_torque()
 
     def step(self, gate: Gate, dt_s: float | None = None) -> CoreTick:
         self._follow(gate)
@@ -331,7 +337,7 @@ class ClosedLoopCore:
             range_m=self._fresh_range() if tracking else None,
             control_distance_m=stack.control_distance_est_m if tracking else None,
             control_distance_target_m=stack.control_distance_target_m,
-            motor_current_a=(m.motor_current_a if m is not None else 0.0),
+            motor_current_a=self._loop.robot.drive_current_a,
             overcurrent=bool(m is not None and m.overcurrent),
             battery_soc=min(1.0, max(0.0, truth.battery_soc)),
             posts_counted=stack.posts_detected,

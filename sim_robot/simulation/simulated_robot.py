@@ -63,6 +63,19 @@ class SimulatedRobot:
             measure_coating=command.measure_coating,
         )
 
+    def cut_torque(self) -> None:
+        """Safe torque off now, brake on, until :meth:`release_torque_cut` (the e-stop's
+        safety relay, which acts between control ticks)."""
+        self.world.cut_torque()
+
+    def release_torque_cut(self) -> None:
+        self.world.release_torque_cut()
+
+    @property
+    def drive_current_a(self) -> float:
+        """The motor current the drivers measure now (A, both hubs); 0 while torque is cut."""
+        return self.world.robot.current_a
+
     def measure(self) -> Measurements:
         """A noisy, possibly faulty sensor sample at ``t_s``."""
         sample = self.world.sample()

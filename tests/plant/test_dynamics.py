@@ -84,6 +84,30 @@ def test_a_category_0_stop_from_top_speed_stops_within_the_e_stop_distance_and_h
     assert {s for t, s, _v, _st in trace if t >= stopped} == {robot.chainage_m}
 
 
+def test_a_torque_cut_zeroes_torque_and_current_at_once_and_brakes_whatever_the_set_point():
+    """The safety relay (docs/robot-api.md §6.1, category 0): torque and current are zero
+    at the instant of the cut, and the steps after it run without torque and braked even
+    under a driving set-point, with the energy books still closed, until it is released."""
+    robot = robot_on(rail(grade=0.03), 5.0)
+    robot.start_at_speed(1.0)
+    kinetic_start = robot.kinetic_energy_j
+    _drive(robot, 1.0, 1.0)
+    assert robot.current_a > 0.0
+    t_cut, v_cut, drive_j = robot.t_s, robot.speed_mps, robot.energy.drive_j
+    robot.cut_torque()
+    assert (robot.torque_nm, robot.current_a, robot.t_s) == (0.0, 0.0, t_cut)
+    trace = _drive(robot, 1.0, 1.0, dt=0.01, torque_enabled=True, brake=False)
+    assert (robot.torque_nm, robot.current_a, robot.energy.drive_j) == (0.0, 0.0, drive_j)
+    speeds = [v for _t, _s, v, _st in trace]
+    assert all(b <= a for a, b in zip([v_cut, *speeds], speeds, strict=False))
+    assert speeds[-1] == 0.0 and robot.energy.brake_j > 0.0, "braked to standstill"
+    gained = robot.kinetic_energy_j - kinetic_start
+    assert robot.energy.residual(gained) == pytest.approx(0.0, abs=1e-6)
+    robot.release_torque_cut()
+    _drive(robot, 0.5, 3.0)
+    assert robot.speed_mps == pytest.approx(0.5, abs=0.02)
+
+
 @pytest.mark.parametrize("step_mm", [3.5, 5.0])
 def test_step_stalls_below_its_critical_speed_and_the_drive_trips(step_mm):
     route = rail(step_mm=step_mm)

@@ -1,6 +1,7 @@
-"""The e-stop (docs/robot-api.md §6.1): it acts within 50 ms whatever the robot's tick, the
-speed never rises after the latch, the robot stops within the stated distance, a reset is
-refused until standstill and never restarts motion, and the latch outlives a restart.
+"""The e-stop (docs/robot-api.md §6.1): it acts within 50 ms whatever the robot's tick, its
+torque is off (0 A) in every frame that shows the latch, the first included, the speed never
+rises after the latch, the robot stops within the stated distance, a reset is refused until
+standstill and never restarts motion, and the latch outlives a restart.
 
 Times are the robot's own (the ack's and the telemetry frames' ``t``), so the rules hold
 for a robot on any clock; the telemetry runs at the highest rate the document allows.
@@ -51,7 +52,7 @@ def since(frame: TelemetryEnvelope, ack) -> float:
     return (frame.t - ack.t).total_seconds()
 
 
-def test_estop_acts_within_50_ms_brakes_never_speeds_up_and_stops_within_its_distance(
+def test_estop_cuts_torque_at_once_acts_within_50_ms_never_speeds_up_and_stops_in_its_distance(
     robot, fast_telemetry
 ):
     with robot.fresh_stream() as stream:
@@ -63,6 +64,8 @@ def test_estop_acts_within_50_ms_brakes_never_speeds_up_and_stops_within_its_dis
     after = [f for f in frames if f.t > ack.t]
     latched = [f for f in frames if f.payload.estop_latched]
     assert after and all(f.payload.estop_latched and f.payload.mode == "estop" for f in after)
+    currents = [(round(since(f, ack), 3), f.payload.motor_current_a) for f in latched]
+    assert all(current == 0.0 for _t, current in currents), f"torque not cut at once: {currents}"
     v0 = max(abs(before[-1].payload.speed_mps), abs(latched[0].payload.speed_mps))
     reach_m = (v0 + EPSILON_MPS) * ACT_S + (v0 + EPSILON_MPS) ** 2 / (2 * BRAKE_MPS2)
     trace = [(round(since(f, ack), 3), round(f.payload.speed_mps, 3)) for f in after]

@@ -90,16 +90,22 @@ def test_a_cut_between_ticks_takes_hold_at_once_and_its_stop_is_followed_finely(
     run_until_moving(core, speed_mps=0.5)
     core.step(Gate.RUN, dt_s=0.07)  # the e-stop came 70 ms into a tick: the drives held till then
     cut_at, v0 = core.status().t_s, core.status().speed_mps
+    assert core.status().motor_current_a > 0.0
     core.cut()
     cut = core.status()
     assert (cut.mode, cut.torque_enabled, cut.speed_cmd_mps) == (Mode.ESTOP, False, 0.0)
+    assert (cut.t_s, cut.motor_current_a) == (cut_at, 0.0), "torque off at the cut, not a tick on"
+    truth = core._loop.robot.truth()
+    assert (truth.motor_torque_nm, truth.motor_current_a) == (0.0, 0.0), "the plant's, too"
     config = core._loop.config
     assert core.tick_s == config.mrac.dt, "a braking robot is followed at the fine tick"
-    speeds = []
+    speeds, currents = [], []
     while not core.status().standstill:
         core.step(Gate.CUT)
         speeds.append(core.status().speed_mps)
+        currents.append(core.status().motor_current_a)
     assert max(speeds) <= v0 + 0.04, "the speed never rises after the cut"
+    assert set(currents) == {0.0}, "no torque while the latch holds"
     assert core.status().t_s - cut_at <= 0.05 + (v0 + 0.04) / 2.5
     run(core, Gate.CUT, 1.0)
     assert core.tick_s == config.mpc.dt, "standing braked, the coarse tick again"
