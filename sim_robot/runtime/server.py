@@ -19,7 +19,7 @@ import uuid
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
-from typing import Annotated, Literal
+from typing import Annotated, Literal, TypeVar
 
 from fastapi import Depends, FastAPI, Request, WebSocket
 from fastapi.exceptions import RequestValidationError
@@ -41,7 +41,12 @@ from robot_api import (
     parse_command,
 )
 from robot_api.errors import sayable
-from sim_robot.runtime.api_schema import COMMAND_REQUEST_BODY, ERRORS_OF, api_schema
+from sim_robot.runtime.api_schema import (
+    COMMAND_REQUEST_BODY,
+    ERRORS_OF,
+    api_schema,
+    request_body,
+)
 from sim_robot.runtime.clock import MAX_SPEED, ClockError, ScaledClock
 from sim_robot.runtime.control_thread import RuntimeLoop
 from sim_robot.runtime.motion_core import CoreRefusal, MotionCore
@@ -72,6 +77,9 @@ ACK_TIMEOUT_S = 5.0
 _DRAIN_S = 2.0
 
 log = logging.getLogger("sim_robot.runtime.server")
+
+
+SimBody = TypeVar("SimBody", bound=BaseModel)
 
 
 class ApiError(Exception):
@@ -238,20 +246,7 @@ def create_app(node: RobotNode) -> FastAPI:
         openapi_extra=COMMAND_REQUEST_BODY,
     )
     async def commands(request: Request) -> JSONResponse:
-        declared = request.headers.get("content-length")
-        if declared is not None and declared.isdigit() and int(declared) > COMMAND_MAX_BYTES:
-            raise ApiError(413, "too_large", f"command body over {COMMAND_MAX_BYTES} bytes")
-        body = bytearray()
-        async for chunk in request.stream():
-            body += chunk
-            if len(body) > COMMAND_MAX_BYTES:
-                raise ApiError(413, "too_large", f"command body over {COMMAND_MAX_BYTES} bytes")
-        try:
-            data = json.loads(body)
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise ApiError(400, "malformed_json", f"body is not JSON: {exc}") from exc
-        except RecursionError as exc:
-            raise ApiError(400, "malformed_json", "body nests too deep to parse") from exc
+        data = await _json_body(request, "command")
         if not isinstance(data, dict):
             raise ApiError(422, "invalid_command", "body: expected a JSON object")
         try:
@@ -276,8 +271,14 @@ def create_app(node: RobotNode) -> FastAPI:
         )
         return JSONResponse(ack.model_dump(mode="json"))
 
-    @app.post(f"{PATH_PREFIX}/sim/faults", dependencies=[Auth], responses=ERRORS_OF["sim"])
-    async def inject_fault(request: FaultRequest) -> dict:
+    @app.post(
+        f"{PATH_PREFIX}/sim/faults",
+        dependencies=[Auth],
+        responses=ERRORS_OF["sim"],
+        openapi_extra=request_body(FaultRequest),
+    )
+    async def inject_fault(http: Request) -> dict:
+        request = _sim_request(FaultRequest, await _json_body(http, "request"))
         future = node.loop.call(lambda rt: rt.inject_fault(request.fault, request.duration_s))
         try:
             await asyncio.wrap_future(future)
@@ -285,8 +286,14 @@ def create_app(node: RobotNode) -> FastAPI:
             raise ApiError(422, "invalid_command", str(exc)) from exc
         return {"fault": request.fault, "duration_s": request.duration_s, "status": "injected"}
 
-    @app.put(f"{PATH_PREFIX}/sim/clock", dependencies=[Auth], responses=ERRORS_OF["sim"])
-    async def set_clock(request: ClockRequest) -> dict:
+    @app.put(
+        f"{PATH_PREFIX}/sim/clock",
+        dependencies=[Auth],
+        responses=ERRORS_OF["sim"],
+        openapi_extra=request_body(ClockRequest),
+    )
+    async def set_clock(http: Request) -> dict:
+        request = _sim_request(ClockRequest, await _json_body(http, "request"))
         try:
             if request.speed is not None:
                 node.clock.set_speed(request.speed)
@@ -304,6 +311,34 @@ def create_app(node: RobotNode) -> FastAPI:
         await _serve_stream(node, ws)
 
     return app
+
+
+async def _json_body(request: Request, what: str) -> object:
+    """The request's body as JSON, read only after the token was checked and never past
+    :data:`COMMAND_MAX_BYTES` (413), so no body, however large, holds up the event loop;
+    400 for text that is not JSON."""
+    declared = request.headers.get("content-length")
+    if declared is not None and declared.isdigit() and int(declared) > COMMAND_MAX_BYTES:
+        raise ApiError(413, "too_large", f"{what} body over {COMMAND_MAX_BYTES} bytes")
+    body = bytearray()
+    async for chunk in request.stream():
+        body += chunk
+        if len(body) > COMMAND_MAX_BYTES:
+            raise ApiError(413, "too_large", f"{what} body over {COMMAND_MAX_BYTES} bytes")
+    try:
+        return json.loads(body)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ApiError(400, "malformed_json", f"body is not JSON: {exc}") from exc
+    except RecursionError as exc:
+        raise ApiError(400, "malformed_json", "body nests too deep to parse") from exc
+
+
+def _sim_request(model: type[SimBody], data: object) -> SimBody:
+    """A simulator request's body as ``model``; 422 naming each field it gets wrong."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise ApiError(422, "invalid_command", describe_validation_error(exc)) from exc
 
 
 async def _close(ws: WebSocket, code: int, reason: str) -> None:

@@ -1,5 +1,6 @@
 """The robot process's manners: secrets out of its log, quiet when a console dies mid-replay,
-a clean exit on Ctrl-C, a bounded request head, its OpenAPI document only with the token."""
+a clean exit on Ctrl-C, a bounded request head and body, its OpenAPI document only with the
+token."""
 
 import json
 import signal
@@ -95,3 +96,36 @@ def test_a_sim_body_whose_field_name_holds_nul_is_422_naming_it_escaped(robot):
     )
     assert reply.status_code == 422
     assert reply.json()["detail"].startswith("a\\u0000: ")
+
+
+def answer_to_a_head_alone(robot: RobotProcess, method: str, path: str, token: bool) -> bytes:
+    """What the robot answers to a request that announces a 20 MB body and sends none of it:
+    a robot that waited for the body (to parse it on its event loop) would never answer."""
+    head = [f"{method} {path} HTTP/1.1", f"Host: 127.0.0.1:{robot.port}",
+            "Content-Type: application/json", f"Content-Length: {20 * 1024 * 1024}"]  # fmt: skip
+    if token:
+        head.append(f"Authorization: Bearer {robot.token}")
+    with socket.create_connection(("127.0.0.1", robot.port), timeout=30) as sock:
+        sock.sendall(("\r\n".join(head) + "\r\n\r\n").encode())
+        answer = b""
+        while b"\r\n\r\n" not in answer:
+            answer += sock.recv(65536)
+        head_end = answer.index(b"\r\n\r\n") + 4
+        length = int(answer.lower().split(b"content-length: ")[1].split(b"\r\n")[0])
+        while len(answer) < head_end + length:
+            answer += sock.recv(65536)
+        return answer
+
+
+@pytest.mark.parametrize(
+    ("method", "path"),
+    [("POST", "/v1/commands"), ("POST", "/v1/sim/faults"), ("PUT", "/v1/sim/clock")],
+)
+def test_a_body_over_16_kib_is_refused_unread_after_the_token(robot, method, path):
+    unsigned = answer_to_a_head_alone(robot, method, path, token=False)
+    assert unsigned.startswith(b"HTTP/1.1 401 "), unsigned[:200]
+    signed = answer_to_a_head_alone(robot, method, path, token=True)
+    assert signed.startswith(b"HTTP/1.1 413 "), signed[:200]
+    assert b'"error":"too_large"' in signed
+    with RobotClient(robot.url, robot.token) as client:
+        assert client.info().robot_id == "sim-m"
