@@ -106,8 +106,13 @@ class AlarmBoard:
                 changes = await self._archive.read(
                     db.alarm_changes, self._archive.engine, self._revision
                 )
-            except Exception:  # the archive may be busy or away; try again next round
+            except db.ArchiveUnavailable as exc:  # busy or away: try again next round
                 if not failing:  # once, not four times a second while it is away
+                    log.warning("reading alarm changes failed (%s); retrying", exc)
+                failing = True
+                continue
+            except Exception:
+                if not failing:
                     log.exception("reading alarm changes failed; retrying")
                 failing = True
                 continue

@@ -20,6 +20,7 @@ from functools import partial
 from typing import Any, TypeVar
 
 from sqlalchemy import Engine, select, text
+from sqlalchemy.exc import DBAPIError
 
 import inspection_db as db
 from backend.bad_frames import BadFrame
@@ -44,6 +45,7 @@ __all__ = [
     "PROFILES",
     "READERS",
     "Archive",
+    "ArchiveUnavailable",
     "Conflict",
     "InvalidInput",
     "NotFound",
@@ -53,6 +55,7 @@ __all__ = [
 NotFound = db.NotFound
 Conflict = db.Conflict
 InvalidInput = db.InvalidInput
+ArchiveUnavailable = db.ArchiveUnavailable
 T = TypeVar("T")
 
 READERS = 4
@@ -98,11 +101,11 @@ class Archive:
 
     async def _write(self, fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
         loop = asyncio.get_running_loop()
-        return await loop.run_in_executor(self._writer, partial(fn, *args, **kwargs))
+        return await loop.run_in_executor(self._writer, partial(_held_as_error, fn, args, kwargs))
 
     async def _read(self, fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
         loop = asyncio.get_running_loop()
-        return await loop.run_in_executor(self._readers, partial(fn, *args, **kwargs))
+        return await loop.run_in_executor(self._readers, partial(_held_as_error, fn, args, kwargs))
 
     async def write(self, fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
         """Run ``fn`` on the one writer thread: for the other façades of this engine."""
@@ -385,6 +388,17 @@ class Archive:
             db.list_defects, session_id=session_id, cursor="after", next_cursor="next_cursor"
         )
         return [_jsonable(asdict(r)) for page in pages for r in page]
+
+
+def _held_as_error(fn: Callable[..., T], args: tuple[Any, ...], kwargs: dict[str, Any]) -> T:
+    """``fn(*args, **kwargs)``; a database that is locked, busy or away raised as
+    :class:`inspection_db.ArchiveUnavailable` (the link retries it, a route answers 503)."""
+    try:
+        return fn(*args, **kwargs)
+    except DBAPIError as exc:
+        if db.unavailable(exc):
+            raise db.ArchiveUnavailable(f"the archive is unavailable: {exc.orig}") from exc
+        raise
 
 
 def _number(value: Any) -> float | None:

@@ -1,4 +1,5 @@
-"""The archive's errors as HTTP answers: bad input 422, unknown id 404, contradiction 409."""
+"""The archive's errors as HTTP answers: bad input 422, unknown id 404, contradiction 409,
+the database locked or away for now 503."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ _STATUS = (
     (db.InvalidInput, status.HTTP_422_UNPROCESSABLE_CONTENT),
     (db.NotFound, status.HTTP_404_NOT_FOUND),
     (db.Conflict, status.HTTP_409_CONFLICT),
+    (db.ArchiveUnavailable, status.HTTP_503_SERVICE_UNAVAILABLE),
 )
 
 

@@ -38,6 +38,7 @@ from datetime import datetime
 from typing import Any
 
 from backend.live_hub import LiveHub
+from inspection_db.errors import ArchiveUnavailable
 from robot_api import Telemetry, TelemetryEnvelope
 
 __all__ = [
@@ -230,7 +231,10 @@ class LeaderAdvisor:
                 **change.event(self.robot_id),
                 session_id=self._session,
             )
-        except Exception:  # the archive may be what is failing; the live status still knows
+        except ArchiveUnavailable as exc:  # the live status still knows
+            log.warning("could not keep the advisory event of %s: %s", self.robot_id, exc)
+            return
+        except Exception:
             log.exception("could not keep the advisory event of %s", self.robot_id)
             return
         self._hub.publish(frame)

@@ -24,6 +24,16 @@ and its late answer goes to the caller's ``on_late``. The robot's telemetry sett
 rest: when it reports running a session the console had closed, the session is opened
 again (the session the robot reports running is the session the archive shows running).
 
+An archive that does not take a write for now (SQLite's write lock held by another process
+past the busy timeout, a PostgreSQL server restarting: :class:`inspection_db.ArchiveUnavailable`)
+holds ingest, not the link: the same batch is tried again (every 0.2 s, backing off to 2 s)
+while the stream goes on, telemetry live and the link watch fed; the durable envelopes that
+arrive meanwhile wait in memory, at most ``_PENDING_BATCHES`` batches, then the stream is
+read no further (the robot keeps them in its outbox, unacked). The operator is told once
+when ingest is held (a live console event, not stored: the archive is what is failing) and
+once when it goes on (stored, with how long it was held; also for a write that went through
+only after waiting ``_HELD_NOTICE`` or more); the log says so in two lines.
+
 No frame can stop the stream: a durable frame that is not a valid envelope (a
 :class:`~backend.bad_frames.BadFrame`) is committed with the batch as a rejection,
 acked like the rest if it carries a valid boot and seq, and the stream goes on; a
@@ -38,8 +48,9 @@ import time
 import uuid
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
-from typing import Any, Protocol
+from datetime import UTC, datetime, timedelta
+from functools import partial
+from typing import Any, Protocol, TypeVar
 
 from backend.bad_frames import BadFrame
 from backend.errors import CommandUnanswered, RobotUnreachable
@@ -48,6 +59,7 @@ from backend.link_state import LinkState, LinkTransition, LinkWatch
 from backend.live_hub import LiveHub
 from backend.robot_transport import RobotStream, RobotTransport
 from backend.telemetry_track import TelemetryTrack
+from inspection_db.errors import ArchiveUnavailable
 from robot_api import (
     Ack,
     Command,
@@ -65,6 +77,15 @@ log = logging.getLogger("backend.robot_link")
 LateAnswer = Callable[[Ack | None, str | None], Awaitable[None]]
 """``on_late(ack, error)``: a command's answer after the answer timeout, or why none came."""
 _TELEMETRY_FLUSH_S = 2.0
+_PENDING_BATCHES = 10
+"""Durable envelopes the link holds unwritten, in batches of ``batch_max``, while the archive
+is held; beyond that it stops reading the stream until a write goes through."""
+_HELD_RETRY_S = (0.2, 2.0)
+"""The first and the longest wait between two tries of a write the archive did not take."""
+_HELD_NOTICE = timedelta(seconds=3.0)
+"""A write that went through only after waiting this long (another writer's lock, a busy
+timeout spent on an earlier write) is told as held too, once it is through."""
+T = TypeVar("T")
 _WATCH_PERIOD_S = 0.1
 StreamItem = Envelope | BadFrame
 """A durable frame as the link hands it to the archive: read, or refused with its reason."""
@@ -162,6 +183,8 @@ class RobotLink:
         """The session the robot reported when the archive was last compared with it."""
         self._bad_telemetry = 0
         self._advisor = LeaderAdvisor(robot_id, hub, archive.console_event)
+        self._held_since: datetime | None = None
+        """When the archive last stopped taking this robot's writes, while it still does not."""
 
     # -- lifecycle ---------------------------------------------------------------------------
 
@@ -273,7 +296,10 @@ class RobotLink:
                 **change.event(self.robot_id),
                 session_id=self.reported_session,
             )
-        except Exception:  # the archive may be what is failing; the live view still knows
+        except ArchiveUnavailable as exc:  # the live view still knows
+            log.warning("could not keep the link event of %s: %s", self.robot_id, exc)
+            return
+        except Exception:
             log.exception("could not keep the link event of %s", self.robot_id)
             return
         self._hub.publish(frame)
@@ -287,6 +313,9 @@ class RobotLink:
                 await self._stream_once()
                 backoff = 0.2
             except RobotUnreachable as exc:
+                self.status.last_error = str(exc)
+            except ArchiveUnavailable as exc:  # e.g. the resume point unread: no traceback
+                log.warning("stream from %s not opened: %s", self.robot_id, exc)
                 self.status.last_error = str(exc)
             except Exception as exc:  # a bug or a database down must not kill the link for good
                 log.exception("stream from %s failed", self.robot_id)
@@ -309,21 +338,31 @@ class RobotLink:
                 self._publish_link()
                 await self._pump(stream)
         finally:
-            await self._flush_telemetry()
+            await self._flush_telemetry(retry=False)
 
     async def _pump(self, stream: RobotStream) -> None:
+        """Read frames and write them, one write (a batch, or the telemetry track) at a time
+        beside the reading, so a write the archive holds holds neither the live view nor
+        the link watch."""
         frames = aiter(stream)
         pending: list[StreamItem] = []
         deadline: float | None = None
         next_frame: asyncio.Task | None = None
+        writing: asyncio.Task[None] | None = None
         try:
             while True:
-                if next_frame is None:
+                if next_frame is None and len(pending) < _PENDING_BATCHES * self._batch_max:
                     next_frame = asyncio.ensure_future(anext(frames))
-                timeout = None if deadline is None else max(0.0, deadline - time.monotonic())
-                done, _ = await asyncio.wait({next_frame}, timeout=timeout)
+                timeout = None
+                if deadline is not None and writing is None:
+                    timeout = max(0.0, deadline - time.monotonic())
+                waiting = {task for task in (next_frame, writing) if task is not None}
+                await asyncio.wait(waiting, timeout=timeout, return_when=asyncio.FIRST_COMPLETED)
+                if writing is not None and writing.done():
+                    task, writing = writing, None
+                    task.result()  # an ack that could not be sent ends the stream
                 telemetry: TelemetryEnvelope | None = None
-                if done:
+                if next_frame is not None and next_frame.done():
                     envelope = next_frame.result()  # StopAsyncIteration ends the stream
                     next_frame = None
                     if isinstance(envelope, TelemetryEnvelope):
@@ -337,21 +376,31 @@ class RobotLink:
                         pending.append(envelope)
                         deadline = deadline or time.monotonic() + self._flush_s
                     await self._frame_arrived(telemetry=telemetry is not None)
-                if pending and (len(pending) >= self._batch_max or time.monotonic() >= deadline):
-                    await self._commit(stream, pending)
-                    pending, deadline = [], None
-                if telemetry is not None and not pending:
+                if writing is None:
+                    now = time.monotonic()
+                    if pending and (len(pending) >= self._batch_max or now >= (deadline or now)):
+                        batch, pending = pending[: self._batch_max], pending[self._batch_max :]
+                        deadline = now if pending else None  # a backlog is due at once
+                        writing = asyncio.create_task(self._commit(stream, batch))
+                    elif self._track.due(now):
+                        writing = asyncio.create_task(self._flush_telemetry(retry=True))
+                if telemetry is not None and not pending and writing is None:
                     # Everything the robot sent before this frame is committed: compare.
                     await self._reconcile(telemetry.payload.session_id)
-                if self._track.due(time.monotonic()):
-                    await self._flush_telemetry()
         except StopAsyncIteration:
             pass
+        except BaseException:
+            if writing is not None:
+                writing.cancel()  # a write under way in the archive's thread still ends
+            raise
         finally:
             if next_frame is not None:
                 next_frame.cancel()
-        if pending:
-            await self._commit(stream, pending)
+        if writing is not None:
+            await writing
+        while pending:
+            batch, pending = pending[: self._batch_max], pending[self._batch_max :]
+            await self._commit(stream, batch)
 
     def _on_telemetry(self, envelope: TelemetryEnvelope) -> None:
         # Telemetry is live only, so its boot is the robot's current one; a replayed event
@@ -368,16 +417,105 @@ class RobotLink:
         )
         self._track.offer(envelope)
 
-    async def _flush_telemetry(self) -> None:
-        """Write the track's unwritten frames; a failure is logged (telemetry is live-only,
-        the robot does not replay it) and those frames are dropped."""
+    async def _flush_telemetry(self, *, retry: bool) -> None:
+        """Write the track's unwritten frames, with ``retry`` until the archive takes them.
+        Without, frames an unavailable archive did not take go back to the track for the
+        next write (:meth:`TelemetryTrack.give_back`, bounded); any other failure is logged
+        and those frames are dropped (telemetry is live-only, the robot does not replay it)."""
         samples = self._track.take(time.monotonic())
         if not samples:
             return
+        write = partial(self._archive.record_telemetry, self.robot_id, samples)
         try:
-            await self._archive.record_telemetry(self.robot_id, samples)
+            await (self._held_write(write) if retry else write())
+        except ArchiveUnavailable as exc:
+            dropped = self._track.give_back(samples)
+            log.warning(
+                "%d telemetry frames of %s kept for later (%d dropped): %s",
+                len(samples) - dropped,
+                self.robot_id,
+                dropped,
+                exc,
+            )
         except Exception:
             log.exception("%d telemetry frames of %s not archived", len(samples), self.robot_id)
+
+    async def _held_write(self, write: Callable[[], Awaitable[T]]) -> T:
+        """``write()``, tried again while the archive is unavailable; the operator and the
+        log are told when ingest is held and when it goes on."""
+        wait, began = _HELD_RETRY_S[0], datetime.now(UTC)
+        while True:
+            try:
+                result = await write()
+            except ArchiveUnavailable as exc:
+                self._ingest_held(exc, began)  # held since the write began to wait
+                await asyncio.sleep(wait)
+                wait = min(wait * 2, _HELD_RETRY_S[1])
+                continue
+            if self._held_since is None and datetime.now(UTC) - began >= _HELD_NOTICE:
+                self._held_since = began  # it went through, but only after waiting that long
+            await self._ingest_resumed()
+            return result
+
+    def _ingest_held(self, exc: ArchiveUnavailable, since: datetime) -> None:
+        self.status.last_error = str(exc)
+        if self._held_since is not None:
+            return
+        self._held_since = since
+        message = (
+            f"the archive does not take {self.robot_id}'s records ({exc}); the robot keeps "
+            "them in its outbox and the console tries again"
+        )
+        log.warning("ingest of %s held: %s", self.robot_id, exc)
+        frame = self._held_frame(self._held_since, "ingest_held", "warning", message, {})
+        self._hub.publish(frame)
+
+    async def _ingest_resumed(self) -> None:
+        since, self._held_since = self._held_since, None
+        if since is None:
+            return
+        self.status.last_error = None
+        held_s = round((datetime.now(UTC) - since).total_seconds(), 1)
+        message = (
+            f"the archive takes {self.robot_id}'s records again after {held_s:g} s held; "
+            "what the robot sent meanwhile is written from its outbox"
+        )
+        log.info("ingest of %s goes on after %.1f s held", self.robot_id, held_s)
+        fields = {"held_since": since.isoformat(), "held_s": held_s}
+        try:
+            frame = await self._archive.console_event(
+                self.robot_id,
+                f"ingest_held:{since.isoformat()}",
+                event="ingest_resumed",
+                severity="info",
+                message=message,
+                data=fields,
+                session_id=self.reported_session,
+            )
+        except Exception as exc:  # held again already: the live view is told all the same
+            log.warning("could not keep the ingest event of %s: %s", self.robot_id, exc)
+            frame = self._held_frame(since, "ingest_resumed", "info", message, fields)
+        self._hub.publish(frame)
+
+    def _held_frame(
+        self, since: datetime, event: str, severity: str, message: str, data: dict[str, Any]
+    ) -> dict[str, Any]:
+        """A console event's live frame, not stored (``console_events.console_frame``'s shape)."""
+        return {
+            "type": "event",
+            "source": "console",
+            "key": f"ingest_held:{since.isoformat()}",
+            "robot_id": self.robot_id,
+            "t": datetime.now(UTC).isoformat(),
+            "seq": 0,
+            "data": {
+                "session_id": self.reported_session,
+                "event": event,
+                "severity": severity,
+                "message": message,
+                "data": data,
+            },
+        }
 
     async def _reconcile(self, reported: str | None) -> None:
         """The session the robot reports running is the session the archive shows running:
@@ -414,7 +552,7 @@ class RobotLink:
             )
 
     async def _commit(self, stream: RobotStream, batch: list[StreamItem]) -> None:
-        outcome = await self._archive.ingest(self.robot_id, batch)
+        outcome = await self._held_write(partial(self._archive.ingest, self.robot_id, batch))
         for boot_id, seq in outcome.committed.items():
             await stream.ack(boot_id, seq)
             if boot_id == self.status.boot_id:

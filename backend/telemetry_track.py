@@ -15,6 +15,9 @@ from robot_api import TelemetryEnvelope
 __all__ = ["TelemetryTrack"]
 
 _BATCH = 10
+KEEP_MAX = 3600
+"""Frames given back (:meth:`TelemetryTrack.give_back`) kept at most: an hour of a robot's
+clock at the default one a second; older ones are dropped first."""
 
 
 class TelemetryTrack:
@@ -45,3 +48,10 @@ class TelemetryTrack:
         kept, self._kept = self._kept, []
         self._written_at = now
         return kept
+
+    def give_back(self, samples: list[TelemetryEnvelope]) -> int:
+        """Frames taken but not written go back before the newer ones, to be written next
+        time; beyond :data:`KEEP_MAX` the oldest are dropped. How many were dropped."""
+        kept = [*samples, *self._kept]
+        self._kept = kept[-KEEP_MAX:]
+        return len(kept) - len(self._kept)

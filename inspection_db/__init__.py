@@ -87,7 +87,15 @@ from inspection_db.defects import (
     record_repair,
 )
 from inspection_db.engine import make_engine
-from inspection_db.errors import ArchiveError, Conflict, InvalidInput, NotFound, RuleFileError
+from inspection_db.errors import (
+    ArchiveError,
+    ArchiveUnavailable,
+    Conflict,
+    InvalidInput,
+    NotFound,
+    RuleFileError,
+    unavailable,
+)
 from inspection_db.event_log import (
     ALARM_SEVERITIES,
     CONSOLE_BOOT,
@@ -192,6 +200,7 @@ __all__ = [
     "AlignmentImport",
     "ArchiveError",
     "ArchiveSettings",
+    "ArchiveUnavailable",
     "AssetChange",
     "AssetHistory",
     "AssetPage",
@@ -309,6 +318,7 @@ __all__ = [
     "telemetry_buckets",
     "telemetry_pages",
     "travel_sign",
+    "unavailable",
     "update_account",
     "upgrade",
 ]
