@@ -428,6 +428,9 @@ class RobotLink:
         write = partial(self._archive.record_telemetry, self.robot_id, samples)
         try:
             await (self._held_write(write) if retry else write())
+        except asyncio.CancelledError:  # the stream broke while the write was held
+            self._track.give_back(samples)
+            raise
         except ArchiveUnavailable as exc:
             dropped = self._track.give_back(samples)
             log.warning(

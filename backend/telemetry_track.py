@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from robot_api import TelemetryEnvelope
 
-__all__ = ["TelemetryTrack"]
+__all__ = ["KEEP_MAX", "TelemetryTrack"]
 
 _BATCH = 10
 KEEP_MAX = 3600
