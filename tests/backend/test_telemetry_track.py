@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from datetime import UTC, datetime, timedelta
 
-from backend.telemetry_track import TelemetryTrack
+from backend.telemetry_track import KEEP_MAX, TelemetryTrack
 from robot_api import Mode, Telemetry, TelemetryEnvelope
 
 T0 = datetime(2026, 12, 1, 9, 0, tzinfo=UTC)
@@ -41,3 +41,17 @@ def test_frames_are_due_at_ten_or_after_the_flush_time_and_never_when_none_wait(
     for s in range(10):
         track.offer(_frame("a", 1.0 + s))
     assert track.due(now=2.1)
+
+
+def test_frames_the_archive_did_not_take_go_back_before_newer_ones_and_are_bounded():
+    track = TelemetryTrack(1.0, 2.0, now=0.0)
+    for s in range(3):
+        track.offer(_frame("a", float(s)))
+    taken = track.take(now=0.1)
+    track.offer(_frame("a", 3.0))  # arrived while the write was held
+    assert track.give_back(taken) == 0
+    assert [(f.t - T0).total_seconds() for f in track.take(now=0.2)] == [0.0, 1.0, 2.0, 3.0]
+    many = [_frame("a", float(s)) for s in range(KEEP_MAX + 5)]
+    assert track.give_back(many) == 5
+    kept = track.take(now=0.3)
+    assert len(kept) == KEEP_MAX and kept[0] is many[5]  # the oldest dropped first
