@@ -13,7 +13,9 @@ off PATH). ``initdb`` refuses to run as root, and CI runs the tests as root: the
 server command runs as the ``postgres`` OS user (which Debian's packages create) through
 ``runuser``, in a directory under the system's temporary directory that user owns (a
 pytest ``tmp_path`` is root's, mode 700). The server listens on 127.0.0.1 only, on a free
-port, with a socket directory of its own, and trusts every local connection.
+port, with a socket directory of its own, and trusts every local connection; its cluster
+is initialised with the C locale, which every machine has (a CI container's ``LANG``
+may name one that is not generated).
 """
 
 from __future__ import annotations
@@ -153,8 +155,9 @@ class PrivatePostgres:
                 pytest.fail(f"running as root and there is no {_OS_USER!r} OS user for initdb")
             for path in (self.root, self.socket_dir):
                 os.chown(path, user.pw_uid, user.pw_gid)
-        self._run([str(self.bindir / "initdb"), "-D", str(self.data_dir), "--username=postgres",
-                   "--auth=trust", "--encoding=UTF8", "--no-instructions"])  # fmt: skip
+        options = ["--username=postgres", "--auth=trust", "--encoding=UTF8", "--locale=C"]
+        self._run([str(self.bindir / "initdb"), "-D", str(self.data_dir), *options,
+                   "--no-instructions"])  # fmt: skip
 
     def _server_options(self) -> str:
         return (
