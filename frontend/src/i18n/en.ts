@@ -214,6 +214,8 @@ export const en = {
   "event.link_stale": "link stale",
   "event.link_lost": "link lost",
   "event.seq_gap": "seq numbers skipped",
+  "event.ingest_held": "archive held: ingest waiting",
+  "event.ingest_resumed": "ingest resumed",
   "event.link_restored": "link restored",
   "event.defect": "defect",
   "event.estop_not_delivered": "e-stop not delivered",

@@ -215,6 +215,8 @@ export const zh: Catalogue = {
   "event.link_stale": "连接迟滞",
   "event.link_lost": "连接丢失",
   "event.seq_gap": "序号跳号",
+  "event.ingest_held": "归档暂不可写：入库等待中",
+  "event.ingest_resumed": "入库已恢复",
   "event.link_restored": "连接恢复",
   "event.defect": "缺陷",
   "event.estop_not_delivered": "急停未送达",
