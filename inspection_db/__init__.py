@@ -38,8 +38,10 @@ from inspection_db.alarms import (
 from inspection_db.alignment import Alignment, AlignmentImport, get_alignment, import_alignment
 from inspection_db.alignment_files import ALIGNMENT_COLUMNS
 from inspection_db.audit import (
+    ActionAuditPage,
     ActionAuditRow,
     CommandAuditRow,
+    action_audit_page,
     list_action_audit,
     list_command_audit,
     recent_sign_ins,
@@ -186,6 +188,7 @@ __all__ = [
     "TELEMETRY_FIELDS",
     "UNKEYED_BOOT",
     "AccountRow",
+    "ActionAuditPage",
     "ActionAuditRow",
     "AlarmPage",
     "AlarmRow",
@@ -244,6 +247,7 @@ __all__ = [
     "account_with_hash",
     "acknowledge_alarm",
     "acknowledge_defect",
+    "action_audit_page",
     "add_posts",
     "alarm_changes",
     "alarm_revision",

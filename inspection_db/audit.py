@@ -24,8 +24,10 @@ from inspection_db.models import ActionAudit, CommandAudit, Robot
 
 __all__ = [
     "OUTCOMES",
+    "ActionAuditPage",
     "ActionAuditRow",
     "CommandAuditRow",
+    "action_audit_page",
     "list_action_audit",
     "list_command_audit",
     "recent_sign_ins",
@@ -88,6 +90,15 @@ class ActionAuditRow:
     target: str | None
     outcome: str
     detail: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class ActionAuditPage:
+    """Action rows newest first; ``next_before_id`` goes back as ``before_id`` (None: the
+    last page)."""
+
+    items: list[ActionAuditRow]
+    next_before_id: int | None
 
 
 def _text(name: str, value: object, *, optional: bool = False, longest: int = 64) -> None:
@@ -248,6 +259,47 @@ def list_action_audit(
     query = query.order_by(ActionAudit.id.desc()).limit(limit)
     with engine.connect() as conn:
         return [ActionAuditRow(*row) for row in conn.execute(query)]
+
+
+def action_audit_page(
+    engine: Engine,
+    *,
+    account: str | None = None,
+    action: str | None = None,
+    outcome: str | None = None,
+    source: str | None = None,
+    since: datetime | None = None,
+    until: datetime | None = None,
+    before_id: int | None = None,
+    limit: int = 100,
+) -> ActionAuditPage:
+    """The auditor's view of the people's actions: newest first (in the order recorded),
+    filtered by account, action, outcome, source address and time (``since`` inclusive,
+    ``until`` exclusive), a keyset page of at most ``limit`` rows."""
+    if not 1 <= limit <= 1000:
+        raise InvalidInput(f"limit must be in 1..1000, got {limit}")
+    if outcome is not None and outcome not in OUTCOMES:
+        raise InvalidInput(f"outcome must be one of {', '.join(OUTCOMES)}, got {outcome!r}")
+    for name, value in (("since", since), ("until", until)):
+        if value is not None and value.utcoffset() is None:
+            raise InvalidInput(f"{name} must be a time with a UTC offset, got {value!r}")
+    a = ActionAudit
+    query = select(*(getattr(a, f) for f in _ACTION_FIELDS))
+    for column, value in ((a.account, account), (a.action, action), (a.outcome, outcome),
+                          (a.source, source)):  # fmt: skip
+        if value is not None:
+            query = query.where(column == value)
+    if since is not None:
+        query = query.where(a.at >= since)
+    if until is not None:
+        query = query.where(a.at < until)
+    if before_id is not None:
+        query = query.where(a.id < before_id)
+    query = query.order_by(a.id.desc()).limit(limit + 1)
+    with engine.connect() as conn:
+        rows = [ActionAuditRow(*row) for row in conn.execute(query)]
+    items = rows[:limit]
+    return ActionAuditPage(items, items[-1].id if len(rows) > limit else None)
 
 
 def recent_sign_ins(

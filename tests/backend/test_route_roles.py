@@ -184,6 +184,7 @@ CASES: dict[tuple[str, str], tuple[str, dict | None, str]] = {
         "operator",
     ),
     ("GET", "/api/audit"): ("/api/audit", None, "viewer"),
+    ("GET", "/api/audit/actions"): ("/api/audit/actions", None, "admin"),
     ("POST", "/api/viser/replay/{session_id}"): ("/api/viser/replay/none", None, "viewer"),
     ("GET", "/viser"): ("/viser", None, "viewer"),
     ("GET", "/viser/{path:path}"): ("/viser/", None, "viewer"),
