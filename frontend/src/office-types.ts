@@ -130,6 +130,24 @@ export interface AuditEntry {
   detail: Record<string, unknown>;
 }
 
+/** How a person's action ended (inspection_db.audit.OUTCOMES). */
+export type ActionOutcome = "ok" | "refused" | "error";
+
+/** One of the people's actions (GET /api/audit/actions, admins only): a sign-in (or a
+ * failed one), an account or token change, an acknowledgement; `role` is null when nobody
+ * was signed in (a failed sign-in), `account` when the name given was no account. */
+export interface ActionAuditRow {
+  id: number;
+  at: string;
+  account: string | null;
+  role: string | null;
+  source: string;
+  action: string;
+  target: string | null;
+  outcome: ActionOutcome;
+  detail: string | null;
+}
+
 /** A keyset page of the archive API: `next` goes back as the cursor parameter. */
 export interface Page<T> {
   data: T[];

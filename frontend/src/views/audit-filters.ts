@@ -1,6 +1,8 @@
-// The audit view's filter form read into GET /api/audit's query: times typed in the browser's
-// local time (datetime-local) are sent as instants with their offset; throws naming the field.
+// The audit view's filter forms read into GET /api/audit's query and (admins) GET
+// /api/audit/actions': times typed in the browser's local time (datetime-local) are sent as
+// instants with their offset; throws naming the field.
 export type AuditFilters = Record<"robot_id" | "person" | "action" | "since" | "until", string>;
+export type ActionFilters = Record<"account" | "action" | "outcome" | "since" | "until", string>;
 
 function instant(name: string, text: string): string {
   if (!text) return "";
@@ -9,10 +11,24 @@ function instant(name: string, text: string): string {
   return at.toISOString();
 }
 
-export function auditFiltersOf(fields: Record<string, string>): AuditFilters {
-  const text = (name: string) => (fields[name] ?? "").trim();
+function span(text: (name: string) => string): { since: string; until: string } {
   const since = instant("since", text("since"));
   const until = instant("until", text("until"));
   if (since && until && until <= since) throw new RangeError(`until must be after since (${since}), got ${until}`);
-  return { robot_id: text("robot_id"), person: text("person"), action: text("action"), since, until };
+  return { since, until };
+}
+
+function reader(fields: Record<string, string>) {
+  return (name: string) => (fields[name] ?? "").trim();
+}
+
+export function auditFiltersOf(fields: Record<string, string>): AuditFilters {
+  const text = reader(fields);
+  return { robot_id: text("robot_id"), person: text("person"), action: text("action"), ...span(text) };
+}
+
+/** The people's actions form (admins): account, action, outcome and the time span. */
+export function actionFiltersOf(fields: Record<string, string>): ActionFilters {
+  const text = reader(fields);
+  return { account: text("account"), action: text("action"), outcome: text("outcome"), ...span(text) };
 }

@@ -1,9 +1,12 @@
 // The audit, visible: who sent which command to which robot and the robot's answer, who
 // acknowledged which alarm and defect, who recorded which repair; filtered by robot, person,
-// kind of act and time, newest first, page by page.
+// kind of act and time, newest first, page by page. An admin sees the people's own actions
+// below it (sign-ins, account and token changes: ./action-audit).
+import { may } from "../auth";
 import { formatChainage, formatClock, humanise } from "../format";
 import { nameOf, t, type MessageKey } from "../i18n";
 import type { AuditAction, AuditEntry } from "../office-types";
+import { ActionAuditPanel } from "./action-audit";
 import { auditFiltersOf } from "./audit-filters";
 import { dateText } from "./condition/strip-query";
 import { EmptyRow, fieldsOf, HeaderRow, usePagedList } from "./paged-list";
@@ -40,6 +43,15 @@ function detail(e: AuditEntry) {
 const COLUMNS: MessageKey[] = ["audit.col.time", "audit.person", "audit.col.action", "audit.robot", "audit.col.subject", "audit.col.detail"];
 
 export function AuditView() {
+  return (
+    <>
+      <ActsPanel />
+      {may("admin") && <ActionAuditPanel />}
+    </>
+  );
+}
+
+function ActsPanel() {
   const list = usePagedList<AuditEntry>("/api/audit", "before", PAGE);
   const submit = (e: SubmitEvent) => {
     e.preventDefault();

@@ -2,7 +2,7 @@
 // out for uPlot, the loss rate's words (run by `npm test` in frontend/).
 import assert from "node:assert/strict";
 import { test } from "node:test";
-import { auditFiltersOf } from "../../../frontend/src/views/audit-filters.ts";
+import { actionFiltersOf, auditFiltersOf } from "../../../frontend/src/views/audit-filters.ts";
 import { lossText, stripColumns, stripQueryOf } from "../../../frontend/src/views/condition/strip-query.ts";
 import { defectFiltersOf } from "../../../frontend/src/views/defect-filters.ts";
 
@@ -67,4 +67,11 @@ test("audit times are sent as instants, and an empty or backwards window is refu
   assert.deepEqual([f.person, f.since, f.until], ["li", "2026-12-18T10:00:00.000Z", ""]);
   assert.throws(() => auditFiltersOf({ since: "yesterday" }), /since must be a date and time/);
   assert.throws(() => auditFiltersOf({ since: "2026-12-18T10:00:00Z", until: "2026-12-18T09:00:00Z" }), /until must be after since/);
+});
+
+test("the people's actions form becomes its query: account, action, outcome, instants", () => {
+  const f = actionFiltersOf({ account: " li ", action: "sign_in", outcome: "refused", since: "2026-12-18T10:00:00Z" });
+  assert.deepEqual(f, { account: "li", action: "sign_in", outcome: "refused", since: "2026-12-18T10:00:00.000Z", until: "" });
+  assert.throws(() => actionFiltersOf({ until: "soon" }), /until must be a date and time/);
+  assert.throws(() => actionFiltersOf({ since: "2026-12-18T10:00:00Z", until: "2026-12-18T10:00:00Z" }), /until must be after since/);
 });
