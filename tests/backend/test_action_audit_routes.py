@@ -1,6 +1,7 @@
 """``GET /api/audit/actions`` over a real backend process: an admin reads who signed in and who
 failed to, who created an account and a token and revoked it, with the role, the source
-address and the outcome, page by page; never a password, token or cookie value."""
+address and the outcome, page by page; never a password, token or cookie value. On both
+archive engines."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from datetime import UTC, datetime, timedelta
 import httpx
 import pytest
 
+from tests.utils.archives import ENGINES, archive_url
 from tests.utils.backend_process import BackendProcess
 
 BIG = 2**63
@@ -16,9 +18,13 @@ BIG = 2**63
 WRONG_PASSWORD = "not-the-password-of-anyone-9f3c"
 
 
-@pytest.fixture(scope="module")
-def backend(tmp_path_factory):
-    with BackendProcess(tmp_path_factory.mktemp("action-audit"), robots=[]) as proc:
+@pytest.fixture(scope="module", params=ENGINES)
+def backend(request, tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("action-audit")
+    with (
+        archive_url(request.param, workdir, "action_audit") as url,
+        BackendProcess(workdir, robots=[], database_url=url) as proc,
+    ):
         yield proc
 
 
