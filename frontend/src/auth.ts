@@ -33,8 +33,12 @@ export function may(role: Role): boolean {
   return current !== null && ROLES.indexOf(current.role) >= ROLES.indexOf(role);
 }
 
-export function onUserChange(listener: Listener): void {
+/** Call `listener` whenever the signed-in person changes; returns how to stop. */
+export function onUserChange(listener: Listener): () => void {
   listeners.add(listener);
+  return () => {
+    listeners.delete(listener);
+  };
 }
 
 /** Ask the backend who this browser is; null when nobody is signed in. */

@@ -9,7 +9,7 @@ import pytest
 from playwright.sync_api import expect
 
 from tests.utils.backend_process import BackendProcess
-from tests.utils.dashboard_page import dashboard_page
+from tests.utils.dashboard_page import dashboard_page, sign_in
 from tests.utils.i18n_catalogue import PAGE_TEXT, english_fragments
 
 pytestmark = pytest.mark.browser
@@ -119,6 +119,20 @@ def test_a_token_made_and_revoked_in_the_page_is_listed_with_its_author(browser,
             expect(row.locator("[data-field='source']")).to_have_text("127.0.0.1")
         assert made["token"] not in page.locator(SECTION).inner_text()
     assert backend.secrets_in_log() == []
+
+
+def test_the_section_leaves_the_page_when_the_admin_signs_out_and_a_viewer_signs_in(
+    browser, backend
+):
+    with dashboard_page(browser, backend, role="admin") as page:
+        open_audit(page)
+        expect(page.locator("#action-audit-table tr[data-action]").first).to_be_visible()
+        page.click("#logout")
+        expect(page.locator("#login-form")).to_be_visible()
+        expect(page.locator(SECTION)).to_have_count(0)
+        sign_in(page, backend, "viewer")
+        open_audit(page)
+        expect(page.locator(SECTION)).to_have_count(0)
 
 
 @pytest.mark.parametrize("role", ["viewer", "operator"])

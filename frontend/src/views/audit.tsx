@@ -2,7 +2,8 @@
 // acknowledged which alarm and defect, who recorded which repair; filtered by robot, person,
 // kind of act and time, newest first, page by page. An admin sees the people's own actions
 // below it (sign-ins, account and token changes: ./action-audit).
-import { may } from "../auth";
+import { useEffect, useState } from "preact/hooks";
+import { may, onUserChange } from "../auth";
 import { formatChainage, formatClock, humanise } from "../format";
 import { nameOf, t, type MessageKey } from "../i18n";
 import type { AuditAction, AuditEntry } from "../office-types";
@@ -43,6 +44,10 @@ function detail(e: AuditEntry) {
 const COLUMNS: MessageKey[] = ["audit.col.time", "audit.person", "audit.col.action", "audit.robot", "audit.col.subject", "audit.col.detail"];
 
 export function AuditView() {
+  // Redrawn as soon as the person changes (signed out, another signed in on this page): the
+  // people's audit must not wait for the live store's next change to leave a viewer's screen.
+  const [, redraw] = useState(0);
+  useEffect(() => onUserChange(() => redraw((n) => n + 1)), []);
   return (
     <>
       <ActsPanel />
