@@ -1,9 +1,13 @@
 // The audit, visible: who sent which command to which robot and the robot's answer, who
 // acknowledged which alarm and defect, who recorded which repair; filtered by robot, person,
-// kind of act and time, newest first, page by page.
+// kind of act and time, newest first, page by page. An admin sees the people's own actions
+// below it (sign-ins, account and token changes: ./action-audit).
+import { useEffect, useState } from "preact/hooks";
+import { may, onUserChange } from "../auth";
 import { formatChainage, formatClock, humanise } from "../format";
 import { nameOf, t, type MessageKey } from "../i18n";
 import type { AuditAction, AuditEntry } from "../office-types";
+import { ActionAuditPanel } from "./action-audit";
 import { auditFiltersOf } from "./audit-filters";
 import { dateText } from "./condition/strip-query";
 import { EmptyRow, fieldsOf, HeaderRow, usePagedList } from "./paged-list";
@@ -40,6 +44,19 @@ function detail(e: AuditEntry) {
 const COLUMNS: MessageKey[] = ["audit.col.time", "audit.person", "audit.col.action", "audit.robot", "audit.col.subject", "audit.col.detail"];
 
 export function AuditView() {
+  // Redrawn as soon as the person changes (signed out, another signed in on this page): the
+  // people's audit must not wait for the live store's next change to leave a viewer's screen.
+  const [, redraw] = useState(0);
+  useEffect(() => onUserChange(() => redraw((n) => n + 1)), []);
+  return (
+    <>
+      <ActsPanel />
+      {may("admin") && <ActionAuditPanel />}
+    </>
+  );
+}
+
+function ActsPanel() {
   const list = usePagedList<AuditEntry>("/api/audit", "before", PAGE);
   const submit = (e: SubmitEvent) => {
     e.preventDefault();
