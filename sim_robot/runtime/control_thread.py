@@ -3,9 +3,12 @@
 :class:`RuntimeLoop` runs a :class:`~sim_robot.runtime.RobotRuntime` on its own
 thread. Control ticks follow the runtime's clock (scaled or paused), telemetry
 frames go out at their own rate in wall time, and commands are executed
-between ticks the moment they arrive; an e-stop cuts torque there and then, and
-the runtime counts its ticks again from that moment. Everything that touches the
-runtime's state runs on this thread.
+between ticks the moment they arrive. An ``estop`` does not come this way: the server
+hands it to the runtime on its own thread (under the runtime's lock, which every tick
+and command holds), so it never waits behind a queued command; it cuts torque there
+and then, and the runtime counts its ticks again from that moment. A session's world is
+built before its ``start_session`` is queued here (:meth:`MotionCore.prepare`), so no
+command holds this thread for long.
 """
 
 from __future__ import annotations
@@ -41,6 +44,11 @@ class RuntimeLoop:
         self._inbox.put(None)
         self._thread.join(timeout_s)
 
+    def wake(self) -> None:
+        """Have the loop look at the clock and the runtime again (after an e-stop handled
+        on another thread, or a clock change)."""
+        self._inbox.put((lambda rt: None, concurrent.futures.Future()))
+
     def call(self, fn: Callable[[RobotRuntime], T]) -> concurrent.futures.Future[T]:
         """Run ``fn(runtime)`` on the control thread before the next tick."""
         future: concurrent.futures.Future[T] = concurrent.futures.Future()
@@ -67,8 +75,7 @@ class RuntimeLoop:
                 if item is not None:
                     self._execute(*item)
                     continue
-                if clock.wall_delay_s(rt.next_tick_s) == 0.0:
-                    rt.tick()
+                rt.tick_if_due()
                 now = clock.link_s()
                 if now >= next_frame_s:
                     rt.hub.publish_live(rt.telemetry().model_dump_json())

@@ -102,7 +102,13 @@ class MotionCore(Protocol):
     def begin(self, session: StartSession) -> None:
         """Open the session at standstill on its route (its stretch, its coating stops);
         raise :class:`CoreRefusal` if it cannot (a real robot's core refuses a
-        ``session_date``: only a simulated world can be set to another day)."""
+        ``session_date``: only a simulated world can be set to another day).
+
+        A core whose ``begin`` is slow may also offer ``prepare(session) -> prepared``,
+        callable on any thread without touching the running session (the simulator builds
+        the session's world there), and ``begin(session, prepared=prepared)``; the server
+        prepares a ``start_session`` before it is queued, so the control thread is never
+        held by it."""
         ...
 
     def end(self) -> None:

@@ -16,6 +16,7 @@ them; telemetry is live only.
 from __future__ import annotations
 
 import logging
+import threading
 from datetime import datetime, timedelta
 from typing import NamedTuple
 
@@ -127,6 +128,12 @@ class RobotRuntime:
         self._pending: list[tuple[datetime, Event | InspectionRecord]] = []
         self._mode = self.mode
         self._cause = "boot"
+        self.lock = threading.RLock()
+        """Held by every command and every tick: the plant is stepped, and its safety relay
+        opened, by one thread at a time. Nothing slow runs under it (a session's world is
+        built before, :meth:`MotionCore.prepare`), so an ``estop`` handled on its own
+        thread (the server's) waits for at most one tick's computation, never behind a
+        queue of commands."""
 
     # -- state as reported --------------------------------------------------------
 
@@ -175,6 +182,10 @@ class RobotRuntime:
         return self.clock.utc_now() + self._date_shift
 
     def telemetry(self) -> TelemetryEnvelope:
+        with self.lock:
+            return self._telemetry()
+
+    def _telemetry(self) -> TelemetryEnvelope:
         s = self._status
         return TelemetryEnvelope(
             seq=0,
@@ -204,11 +215,55 @@ class RobotRuntime:
 
     # -- commands -----------------------------------------------------------------
 
-    def handle(self, command: Command) -> Ack:
-        """Execute one command (once per command id) and answer it.
+    def handle(self, command: Command, prepared: object | None = None) -> Ack:
+        """Execute one command (once per command id) and answer it; any thread may call it.
 
         Every well-formed command is a sign of life, whatever its answer (a refusal, a
-        repeat, a conflict): the console that sent it is there."""
+        repeat, a conflict): the console that sent it is there. ``prepared`` is what the
+        core's ``prepare`` built for a ``start_session`` beforehand (its world)."""
+        with self.lock:
+            return self._handle(command, prepared)
+
+    def refuse_busy(self, command: Command, waited_s: float) -> Ack:
+        """Answer a command that was never started: the robot could not take it up within
+        its answer time (docs/robot-api.md §4.1.1). It does not take :attr:`lock` (what
+        holds the lock is why the command waited). The answer is remembered like any
+        refusal, but a command id answered before (a retry that ran meanwhile) keeps its
+        first answer; like every answer, it is a sign of life."""
+        self.heartbeat.beat(self.clock.link_s())
+        first = self.hub.outbox.recall_ack(command.command_id)
+        if first is None:
+            busy = Refusal(
+                "busy",
+                f"the robot could not take it up within {waited_s:.1f} s and did not "
+                "execute it; send it again",
+            )
+            self.hub.outbox.remember_ack(self._ack(command, busy))
+            first = self.hub.outbox.recall_ack(command.command_id)
+            if first is not None and first.reason_code == "busy" and first.type == command.type:
+                return first
+        if first is None:  # forgotten at once: the memory is full of newer ids
+            return self._ack(command, busy)
+        if first.type != command.type:
+            raise CommandConflict(
+                f"command_id: {command.command_id!r} was used for {first.type} "
+                f"(answered {first.status}); send this {command.type} with a new command_id"
+            )
+        return first.model_copy(update={"duplicate": True})
+
+    def _ack(self, command: Command, refusal: Refusal | None) -> Ack:
+        return Ack(
+            command_id=command.command_id,
+            type=command.type,
+            status="accepted" if refusal is None else "refused",
+            reason=None if refusal is None else f"{command.type} refused: {refusal.text}",
+            reason_code=None if refusal is None else refusal.code,
+            robot_id=self.robot_id,
+            boot_id=self.boot_id,
+            t=self.clock.utc_now(),
+        )
+
+    def _handle(self, command: Command, prepared: object | None) -> Ack:
         self.heartbeat.beat(self.clock.link_s())
         first = self.hub.outbox.recall_ack(command.command_id)
         if first is not None:
@@ -219,20 +274,14 @@ class RobotRuntime:
                 )
             return first.model_copy(update={"duplicate": True})
         self._cause = command.type
-        refusal: Refusal | None = getattr(self, f"_on_{command.type}")(command)
+        if command.type == "start_session":
+            refusal = self._on_start_session(command, prepared)
+        else:
+            refusal = getattr(self, f"_on_{command.type}")(command)
         if self.gate is not Gate.RUN:  # else the core's mode shows after the next tick
             self._note_mode()
         self._flush()
-        ack = Ack(
-            command_id=command.command_id,
-            type=command.type,
-            status="accepted" if refusal is None else "refused",
-            reason=None if refusal is None else f"{command.type} refused: {refusal.text}",
-            reason_code=None if refusal is None else refusal.code,
-            robot_id=self.robot_id,
-            boot_id=self.boot_id,
-            t=self.clock.utc_now(),
-        )
+        ack = self._ack(command, refusal)
         self.hub.outbox.remember_ack(ack)
         return ack
 
@@ -246,13 +295,21 @@ class RobotRuntime:
             )
         return None
 
-    def _on_start_session(self, command) -> Refusal | None:
+    def would_start(self) -> bool:
+        """No latch and no session now: a ``start_session`` is worth preparing (a hint for
+        the server; :meth:`handle` decides again)."""
+        return self._latch_refusal() is None and self.session_id is None
+
+    def _on_start_session(self, command, prepared: object | None = None) -> Refusal | None:
         if (latched := self._latch_refusal()) is not None:
             return latched
         if self.session_id is not None:
             return Refusal("session_active", f"session {self.session_id} is active; stop it first")
         try:
-            self.core.begin(command)
+            if prepared is None:
+                self.core.begin(command)
+            else:
+                self.core.begin(command, prepared=prepared)
         except CoreRefusal as exc:
             return Refusal(exc.code, str(exc))
         if command.session_date is not None:  # the core accepted it: a simulated robot
@@ -369,9 +426,22 @@ class RobotRuntime:
         self._stepped_s = self.clock.sim_s()
         self.next_tick_s = self._stepped_s + self.core.tick_s
 
+    def tick_if_due(self) -> bool:
+        """Run the control tick if it is due now (an e-stop on another thread may have
+        counted the ticks again since the caller looked)."""
+        with self.lock:
+            if self.clock.wall_delay_s(self.next_tick_s) != 0.0:
+                return False
+            self.tick()
+            return True
+
     def tick(self) -> None:
         """One control tick (due at :attr:`next_tick_s`): step the core within the gate, then
         run the watchdogs."""
+        with self.lock:
+            self._tick()
+
+    def _tick(self) -> None:
         self._stepped_s = self.next_tick_s
         stepped = self._step_core(self.gate)
         self.next_tick_s += self.core.tick_s

@@ -10,6 +10,7 @@ the clock); a real robot does not have those.
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import hmac
 import json
 import logging
@@ -18,7 +19,7 @@ import signal
 import uuid
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Annotated, Literal, TypeVar
 
 from fastapi import Depends, FastAPI, Request, WebSocket
@@ -41,6 +42,7 @@ from robot_api import (
     parse_command,
 )
 from robot_api.errors import sayable
+from sim_robot.runtime.answering import answer_command
 from sim_robot.runtime.api_schema import (
     COMMAND_REQUEST_BODY,
     ERRORS_OF,
@@ -73,7 +75,6 @@ HEADERS_MAX_BYTES = 32 * 1024
 FIRMWARE = "sim_robot 0.1.0"
 CLOSE_REPLACED = 1000
 CLOSE_LAGGING = 1013
-ACK_TIMEOUT_S = 5.0
 _DRAIN_S = 2.0
 
 log = logging.getLogger("sim_robot.runtime.server")
@@ -101,6 +102,12 @@ class RobotNode:
     hub: StreamHub
     runtime: RobotRuntime
     loop: RuntimeLoop
+    builder: concurrent.futures.ThreadPoolExecutor = field(
+        default_factory=lambda: concurrent.futures.ThreadPoolExecutor(
+            max_workers=1, thread_name_prefix="world-builder"
+        )
+    )
+    """Builds a ``start_session``'s world before it is queued (one at a time)."""
 
     @classmethod
     def assemble(
@@ -173,6 +180,7 @@ def create_app(node: RobotNode) -> FastAPI:
         try:
             yield
         finally:
+            node.builder.shutdown(wait=False, cancel_futures=True)
             node.loop.stop()
             node.outbox.close()
 
@@ -253,9 +261,8 @@ def create_app(node: RobotNode) -> FastAPI:
             command = parse_command(data)
         except ValidationError as exc:
             raise ApiError(422, "invalid_command", describe_validation_error(exc)) from exc
-        future = node.loop.call(lambda rt: rt.handle(command))
         try:
-            ack = await asyncio.wait_for(asyncio.wrap_future(future), ACK_TIMEOUT_S)
+            ack = await answer_command(node.runtime, node.loop, node.builder, command)
         except CommandConflict as exc:
             raise ApiError(409, "conflict", str(exc)) from exc
         log.log(
@@ -303,7 +310,7 @@ def create_app(node: RobotNode) -> FastAPI:
             node.clock.pause()
         elif request.paused is False:
             node.clock.resume()
-        node.loop.call(lambda rt: None)  # wake the loop so it re-reads the clock
+        node.loop.wake()  # so it re-reads the clock
         return {"speed": node.clock.speed, "paused": node.clock.paused}
 
     @app.websocket(f"{PATH_PREFIX}/stream")

@@ -27,6 +27,7 @@ sent.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 from robot_api import (
@@ -109,6 +110,18 @@ def control_config(scenario: Scenario, *layers: MotionParams | None) -> ControlC
         raise CoreRefusal(str(exc), code="invalid_params") from exc
 
 
+@dataclass(frozen=True, slots=True)
+class _Prepared:
+    """A session's closed loop, built before the session opens (:meth:`ClosedLoopCore.prepare`)."""
+
+    command_id: str
+    scenario: Scenario
+    params: MotionParams | None
+    config: ControlConfig
+    stretch: Stretch
+    loop: ClosedLoop
+
+
 class ClosedLoopCore:
     """A simulated robot under the real motion stack, one control tick per :meth:`step`."""
 
@@ -147,7 +160,10 @@ class ClosedLoopCore:
         """Travel chainage of the robot's start (route distance 0)."""
         return self._loop.robot.route.carriageway.travel_m(self._stretch.start_chainage_m)
 
-    def begin(self, session: StartSession) -> None:
+    def prepare(self, session: StartSession) -> _Prepared:
+        """Build the session's closed loop (its world: for a long route, seconds) without
+        touching the running one, so any thread may call it; raises :class:`CoreRefusal`
+        for what the session would be refused."""
         scenario, params = session.scenario, session.params
         if scenario is not None and scenario not in list_scenarios():
             # Only shipped names from the network: a path would let a console read files.
@@ -169,7 +185,7 @@ class ClosedLoopCore:
             else Stretch(route.highway, route.direction, route.start_chainage_m, route.length_m)
         )
         spacing = session.coating_spacing_m or DEFAULT_COATING_SPACING_M
-        self._loop = ClosedLoop(
+        loop = ClosedLoop(
             chosen,
             self._controller,
             control=config,
@@ -177,8 +193,21 @@ class ClosedLoopCore:
             stretch=stretch,
             coating_spacing_m=spacing,
         )
+        return _Prepared(session.command_id, chosen, params, config, stretch, loop)
+
+    def begin(self, session: StartSession, prepared: _Prepared | None = None) -> None:
+        """Open the session on the loop :meth:`prepare` built for it (built now if not, or
+        again if a ``set_params`` since then changed its configuration)."""
+        if (
+            prepared is None
+            or prepared.command_id != session.command_id
+            or control_config(prepared.scenario, self._set_params, prepared.params)
+            != prepared.config
+        ):
+            prepared = self.prepare(session)
+        self._loop = prepared.loop
         self._outlook = SustainableOutlook(self._loop)
-        self._stretch = stretch
+        self._stretch = prepared.stretch
         posts = self._loop.robot.route.posts
         start = self._start_m
         self._first_post = next((p.index for p in posts if p.position_m >= start - 1e-6), 0)

@@ -1,19 +1,22 @@
 """The e-stop (docs/robot-api.md §6.1): it acts within 50 ms whatever the robot's tick, its
 torque is off (0 A) in every frame that shows the latch, the first included, the speed never
 rises after the latch, the robot stops within the stated distance, a reset is refused until
-standstill and never restarts motion, and the latch outlives a restart.
+standstill and never restarts motion, the latch outlives a restart, and an ``estop`` is
+answered and latched at once while another command is under way.
 
 Times are the robot's own (the ack's and the telemetry frames' ``t``), so the rules hold
 for a robot on any clock; the telemetry runs at the highest rate the document allows.
 """
 
+import time
+from concurrent.futures import ThreadPoolExecutor
 from datetime import timedelta
 
 import pytest
 
-from robot_api import TelemetryEnvelope
+from robot_api import Ack, TelemetryEnvelope
 from tests.robot_conformance.conftest import STILL_MPS
-from tests.utils.robot_client import StreamClient, events_named, new_id
+from tests.utils.robot_client import RobotClient, StreamClient, events_named, new_id
 
 ACT_S = 0.05
 """The robot acts within this long of accepting ``estop``."""
@@ -186,3 +189,44 @@ def test_the_estop_latch_outlives_a_restart_until_reset_estop(robot):
         events = stream.collect(lambda es: events_named(es, "estop_reset"))
     again = [e for e in events_named(events, "estop") if e.boot_id == info.boot_id]
     assert not again, "the restarted robot raised a second estop event"
+
+
+ANSWER_TIMEOUT_S = 2.0
+"""The console's answer timeout (docs/robot-api.md §4.1.1)."""
+LONGEST_ROUTE = {"highway": "TEST", "direction": "up", "start_chainage_m": 0.0, "length_m": 200_000}
+"""The longest route the API allows: a simulator builds its world for seconds."""
+
+
+def test_an_estop_is_answered_and_latched_at_once_while_another_command_is_under_way(robot):
+    """Whatever the robot is busy with (here opening a session on the longest route the API
+    allows), an ``estop`` is accepted within the answer time and latches there and then; the
+    command it overtook is answered too, never with a 5xx, and moves nothing (§4.1.1, §6.1)."""
+    start_body = {
+        "type": "start_session",
+        "command_id": new_id("conf-long"),
+        "session_id": new_id("conf-long"),
+        "route": LONGEST_ROUTE,
+        "params": {"target_distance_m": 0.0},
+    }
+    with (
+        robot.fresh_stream() as stream,
+        RobotClient(robot.url, robot.token, timeout_s=300.0) as starter,
+        ThreadPoolExecutor(1) as pool,
+    ):
+        start = pool.submit(starter.post, start_body)
+        time.sleep(0.2)  # so the start_session is under way when the estop comes
+        sent = time.monotonic()
+        ack = robot.client.command("estop", reason="conformance: estop overtakes")
+        assert time.monotonic() - sent < ANSWER_TIMEOUT_S
+        assert ack.status == "accepted", ack.reason
+        first = robot.telemetry(stream, lambda p: p.estop_latched)
+        answer = start.result(timeout=300.0)
+        assert answer.status_code == 200, answer.text
+        started = Ack.model_validate_json(answer.content)
+        after = [robot.telemetry(stream, lambda p: True) for _ in range(10)]
+    if started.status == "refused":  # the estop came first: the session never opened
+        assert started.reason_code in (None, "estop_latched"), started.reason
+    for frame in [first, *after]:
+        assert (frame.mode, frame.estop_latched) == ("estop", True)
+        assert frame.motor_current_a == 0.0
+        assert abs(frame.speed_mps) <= abs(first.speed_mps) + EPSILON_MPS

@@ -1,8 +1,12 @@
 """Each safety reaction, triggered in a real robot process and seen on the wire."""
 
+import time
+from concurrent.futures import ThreadPoolExecutor
+
 import httpx
 
-from tests.utils.robot_client import RobotClient
+from robot_api import Ack
+from tests.utils.robot_client import RobotClient, new_id
 from tests.utils.robot_process import RobotProcess
 
 FOLLOW = {"target_distance_m": 0.0}
@@ -106,3 +110,68 @@ def test_fault_injection_names_the_bad_field(tmp_path):
     assert response.status_code == 422
     assert response.json()["error"] == "invalid_command"
     assert response.json()["detail"].startswith("duration_s: Input should be greater than 0")
+
+
+LONGEST_ROUTE = {"highway": "G30", "direction": "up", "start_chainage_m": 0.0, "length_m": 200_000}
+"""The longest route the API allows: its world takes seconds to build (robot-api §4.5)."""
+ANSWER_TIMEOUT_S = 2.0
+"""The console's answer timeout (robot-api §4.1.1)."""
+NOISE_MPS = 0.04
+"""A standing robot's wheel speed stays within this (robot-api §6.1's ε)."""
+
+
+def wait_for_log(robot, msg, timeout_s=30.0):
+    deadline = time.monotonic() + timeout_s
+    while not any(line.get("msg") == msg for line in robot.log_lines()):
+        assert time.monotonic() < deadline, f"no {msg!r} log line"
+        time.sleep(0.02)
+
+
+def test_an_estop_during_a_long_start_session_latches_at_once_and_nothing_moves(tmp_path):
+    """The defect: an estop sent while a 200 km world was being built waited behind it, got
+    a 500 and was never executed. It is the safety chain: accepted at once, latched, and
+    the session it overtook never starts."""
+    with RobotProcess(tmp_path, speed=1.0, telemetry_hz=20.0) as robot:
+        client = RobotClient(robot.url, robot.token, timeout_s=300.0)
+        starter = RobotClient(robot.url, robot.token, timeout_s=300.0)
+        with client.stream() as stream, ThreadPoolExecutor(1) as pool:
+            start = pool.submit(
+                starter.post,
+                {
+                    "type": "start_session",
+                    "command_id": new_id("start"),
+                    "session_id": "s-long",
+                    "route": LONGEST_ROUTE,
+                    "params": FOLLOW,
+                },
+            )
+            wait_for_log(robot, "preparing session")
+            sent = time.monotonic()
+            ack = client.command("estop", reason="during the build")
+            answered_s = time.monotonic() - sent
+            assert ack.status == "accepted", ack
+            assert answered_s < ANSWER_TIMEOUT_S
+            assert client.command("heartbeat").status == "accepted"  # the loop runs on
+            latched = stream.telemetry_where(lambda p: p.estop_latched)
+            answer = start.result(timeout=300.0)
+            assert answer.status_code == 200, answer.text
+            started = Ack.model_validate_json(answer.content)
+            assert (started.status, started.reason_code) == ("refused", "estop_latched")
+            frames = [stream.telemetry_where(lambda p: True).payload for _ in range(20)]
+            refused = client.command("resume")
+        assert refused.reason_code == "estop_latched"
+        for frame in [latched.payload, *frames]:
+            assert (frame.mode, frame.estop_latched, frame.session_id) == ("estop", True, None)
+            assert abs(frame.speed_mps) <= NOISE_MPS
+            assert frame.motor_current_a == 0.0
+        assert [e.payload.event for e in stream.durable].count("session_started") == 0
+        assert [e.payload.event for e in stream.durable].count("estop") == 1
+        robot.restart()  # the latch is durable
+        client.close()
+        starter.close()
+        with RobotClient(robot.url, robot.token) as client, client.stream() as stream:
+            first = stream.telemetry_where(lambda p: True).payload
+            assert (first.mode, first.estop_latched) == ("estop", True)
+            again = client.command("start_session", session_id="s-after", route=LONGEST_ROUTE)
+            assert again.reason_code == "estop_latched"
+        assert not [line for line in robot.log_lines() if line.get("status") == 500]
