@@ -26,6 +26,7 @@ REFUSAL_CODES: tuple[str, ...] = (
     "unknown_scenario",
     "invalid_params",
     "simulator_only",
+    "session_date_out_of_range",
     "busy",
 )
 """The codes docs/robot-api.md §4.1 defines. A robot may send others (the pattern holds);

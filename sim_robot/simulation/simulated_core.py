@@ -54,7 +54,7 @@ from sim_robot.runtime.motion_core import (
 )
 from sim_robot.simulation.closed_loop import ClosedLoop
 from sim_robot.simulation.scenario import Scenario, ScenarioError, list_scenarios, load_scenario
-from sim_robot.simulation.session_date import aged_scenario
+from sim_robot.simulation.session_date import aged_scenario, date_refusal
 from sim_robot.simulation.stretch import Stretch
 from sim_robot.simulation.sustainable_outlook import SustainableOutlook
 
@@ -176,6 +176,8 @@ class ClosedLoopCore:
         except ScenarioError as exc:
             raise CoreRefusal(f"scenario: {exc}", code="unknown_scenario") from exc
         if session.session_date is not None:
+            if (why := date_refusal(chosen, session.session_date)) is not None:
+                raise CoreRefusal(why, code="session_date_out_of_range")
             chosen = aged_scenario(chosen, session.session_date)
         config = control_config(chosen, self._set_params, params)
         route = session.route

@@ -324,6 +324,7 @@ export const en = {
   "refusal.params_during_session": "motion parameters change only between sessions; stop the session, or send them with Start",
   "refusal.unknown_scenario": "the robot has no such scenario",
   "refusal.invalid_params": "the motion parameters do not fit together",
+  "refusal.session_date_out_of_range": "the robot cannot simulate that date: its guardrail wear model does not reach it",
   "refusal.busy": "the robot could not take the command up in time and did not carry it out; send it again",
 
   // Sign-in and account.

@@ -325,6 +325,7 @@ export const zh: Catalogue = {
   "refusal.params_during_session": "运动参数只能在会话之间更改；请停止会话，或随开始指令发送",
   "refusal.unknown_scenario": "机器人没有该场景",
   "refusal.invalid_params": "运动参数相互矛盾",
+  "refusal.session_date_out_of_range": "机器人无法模拟该日期：护栏磨损模型不适用于该日期",
   "refusal.busy": "机器人未能及时处理该指令，指令未执行；请重新发送",
 
   // 登录与账户。

@@ -6,8 +6,17 @@ import pytest
 
 from robot_api import MotionParams, RouteRef, StartSession
 from sim_robot.runtime.motion_core import Gate
-from sim_robot.simulation.session_date import SURVEYED_AT, years_since_survey
+from sim_robot.simulation.closed_loop import ClosedLoop
+from sim_robot.simulation.scenario import load_scenario
+from sim_robot.simulation.session_date import (
+    MIN_STEEL_MM,
+    SURVEYED_AT,
+    aged_scenario,
+    wear_window,
+    years_since_survey,
+)
 from sim_robot.simulation.simulated_core import ClosedLoopCore
+from sim_robot.simulation.stretch import Stretch
 from tests.utils.runtime_factory import make_runtime
 
 ROUTE = RouteRef(highway="G30", direction="up", start_chainage_m=12000.0, length_m=30.0)
@@ -59,3 +68,26 @@ def test_a_session_on_a_set_date_stamps_its_envelopes_on_that_day_and_the_next_d
         assert rig.runtime.telemetry().t < day  # back on the robot's own clock
     finally:
         rig.outbox.close()
+
+
+def test_a_session_date_beyond_the_wear_models_reach_is_refused_naming_it(tmp_path):
+    """Year 9999 once aged the plate to nothing: its readings failed validation and the robot
+    latched a motion_core_error fault from a schema-valid command."""
+    rig = make_runtime(tmp_path, core=ClosedLoopCore("demo"))
+    try:
+        for when in ("9999-01-01T00:00:00Z", "1000-01-01T00:00:00Z"):
+            ack = rig.send("start_session", session_id="s-far", session_date=when)
+            assert (ack.status, ack.reason_code) == ("refused", "session_date_out_of_range")
+            assert ack.reason.startswith("start_session refused: session_date: ")
+        assert (rig.runtime.session_id, rig.runtime.fault) == (None, None)
+        assert rig.events("session_started") == []
+    finally:
+        rig.outbox.close()
+
+
+def test_at_the_last_day_the_wear_model_holds_every_panel_keeps_its_steel():
+    first, last = wear_window(load_scenario("highway-20km"))
+    assert first < SURVEYED_AT < last
+    aged = aged_scenario(load_scenario("highway-20km"), last)
+    route = ClosedLoop(aged, stretch=Stretch("G30", "up", 0.0, 20_000.0)).robot.route
+    assert min(p.thickness_mm for p in route.panels) >= MIN_STEEL_MM
