@@ -24,7 +24,7 @@ from robot_api import Ack, EStop
 
 router = APIRouter(tags=["robots"])
 
-__all__ = ["estop_delivered", "estop_not_delivered", "router"]
+__all__ = ["estop_answered", "estop_delivered", "estop_not_delivered", "router"]
 
 
 class FleetEStop(BaseModel):
@@ -67,6 +67,21 @@ async def estop_delivered(
     await archive.write(console_alarms.estop_delivered, archive.engine, robot_id)
 
 
+async def estop_answered(
+    hub: LiveHub, archive: Archive, link, sender: Person, command: EStop, ack: Ack
+) -> None:
+    """The robot's answer to an e-stop. A robot accepts every ``estop`` (robot API §4.1);
+    one that refuses it (``busy``, say) has not stopped, so that is an undelivered e-stop,
+    with its alarm, not a delivered one."""
+    if ack.status == "accepted":
+        await estop_delivered(archive, link.robot_id, sender, command, ack)
+        return
+    code = f" ({ack.reason_code})" if ack.reason_code else ""
+    await estop_not_delivered(
+        hub, archive, link, sender, command, f"the robot refused it{code}: {ack.reason}"
+    )
+
+
 async def _stop(
     robot_id: str, link, sender: Person, reason: str, archive: Archive, hub: LiveHub
 ) -> dict:
@@ -76,7 +91,7 @@ async def _stop(
     except RobotUnreachable as exc:
         await estop_not_delivered(hub, archive, link, sender, command, str(exc))
         return {"robot_id": robot_id, "error": str(exc)}
-    await estop_delivered(archive, robot_id, sender, command, ack)
+    await estop_answered(hub, archive, link, sender, command, ack)
     return {"robot_id": robot_id, "ack": ack.model_dump(mode="json")}
 
 

@@ -11,7 +11,7 @@ from pydantic import ValidationError
 from backend.archive import PROFILES, coating_spacing_m
 from backend.deps import ArchiveDep, CommandSender, FleetDep, HubDep, Viewer
 from backend.errors import CommandUnanswered, RobotUnreachable, UnknownRobot
-from backend.routes.estop import estop_delivered, estop_not_delivered
+from backend.routes.estop import estop_answered, estop_not_delivered
 from backend.session_start import start_session
 from robot_api import Ack, EStop, StartSession, describe_validation_error, parse_command
 
@@ -79,7 +79,7 @@ async def send_command(
         except HTTPException as exc:
             await estop_not_delivered(hub, archive, link, sender, command, exc.detail)
             raise
-        await estop_delivered(archive, robot_id, sender, command, ack)
+        await estop_answered(hub, archive, link, sender, command, ack)
         return {"ack": ack.model_dump(mode="json")}
 
     audit_id = await archive.audit(robot_id, sender, command, None)
