@@ -1,4 +1,5 @@
-"""An e-stop that cannot reach a frozen robot (SIGSTOP) is audited and raised as an alarm.
+"""An e-stop that cannot reach a frozen robot (SIGSTOP), or that a robot refuses, is audited
+and raised as an alarm.
 
 Real processes: a simulated robot stopped by SIGSTOP, as a hung controller would be, and the
 backend, which must tell every dashboard at once that the e-stop did not get through.
@@ -20,6 +21,7 @@ from inspection_db.audit import list_command_audit
 from tests.utils.backend_process import BackendProcess
 from tests.utils.console import command, one_robot, robot_status, shared_alarms, wait_for
 from tests.utils.robot_process import RobotProcess
+from tests.utils.scripted_robot import ScriptedRobot
 
 
 @pytest.fixture
@@ -101,3 +103,23 @@ def test_the_next_estop_that_gets_through_clears_the_undelivered_ones_alarm(tmp_
         assert ack["status"] == "accepted"
         (shared,) = shared_alarms(be, kind="estop_not_delivered")
         assert (shared["state"], shared["cleared_by"]) == ("cleared", "estop_delivered")
+
+
+def test_an_estop_the_robot_refuses_is_not_delivered_and_raised_as_an_alarm(tmp_path):
+    """A robot accepts every estop (robot API §4.1); one answering ``busy`` has not stopped."""
+    with (
+        ScriptedRobot(tmp_path / "robot", [], refusals={"estop": "busy"}) as robot,
+        BackendProcess(tmp_path / "backend", robots=one_robot(robot.url, robot.token)) as be,
+    ):
+        wait_for(lambda: robot_status(be)["connected"], what="robot link")
+        reply = command(be, {"type": "estop", "reason": "drill"})
+        assert reply.status_code == 200
+        assert (reply.json()["ack"]["status"], reply.json()["ack"]["reason_code"]) == (
+            "refused", "busy"
+        )  # fmt: skip
+        (shared,) = shared_alarms(be, kind="estop_not_delivered")
+        assert shared["state"] == "active"
+        assert shared["message"] == (
+            "E-STOP NOT DELIVERED to R1: the robot refused it (busy): estop refused: scripted "
+            "busy. The robot may still be moving."
+        )

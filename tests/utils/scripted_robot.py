@@ -11,11 +11,13 @@ this instead::
         robot.connections()                   # one entry per stream connection
 
 It speaks enough of the robot API for the console's link: ``GET /v1/info``, ``POST
-/v1/commands`` (every command accepted), and ``WS /v1/stream``, where it replays its outbox
-in order after applying ``since``/``boot_id``, then sends telemetry at 5 Hz, and deletes
-what the console acks. ``OutboxFrame.seq`` is the robot's own count, which the text need not
-carry (a frame that is not JSON has none): acks are cumulative, so an ack of a later seq of
-the same boot deletes it, as on any robot. Connections and acks go to a JSON-lines journal.
+/v1/commands`` (every command accepted, but for the types in ``refusals``: refused with the
+code given there, as a robot out of conformance would), and ``WS /v1/stream``, where it
+replays its outbox in order after applying ``since``/``boot_id``, then sends telemetry at 5
+Hz, and deletes what the console acks. ``OutboxFrame.seq`` is the robot's own count, which
+the text need not carry (a frame that is not JSON has none): acks are cumulative, so an ack
+of a later seq of the same boot deletes it, as on any robot. Connections and acks go to a
+JSON-lines journal.
 """
 
 from __future__ import annotations
@@ -57,8 +59,16 @@ class OutboxFrame:
 class ScriptedRobot:
     """``python -m tests.utils.scripted_robot`` on a free port; its journal read back."""
 
-    def __init__(self, workdir: Path, frames: list[OutboxFrame], *, robot_id: str = "R1") -> None:
+    def __init__(
+        self,
+        workdir: Path,
+        frames: list[OutboxFrame],
+        *,
+        robot_id: str = "R1",
+        refusals: dict[str, str] | None = None,
+    ) -> None:
         self.workdir = Path(workdir)
+        self.refusals = refusals or {}
         self.robot_id = robot_id
         self.token = TOKEN
         self.script = self.workdir / "script.json"
@@ -74,7 +84,11 @@ class ScriptedRobot:
 
     def start(self, timeout_s: float = 20.0) -> Self:
         self.workdir.mkdir(parents=True, exist_ok=True)
-        script = {"robot_id": self.robot_id, "frames": [asdict(f) for f in self._frames]}
+        script = {
+            "robot_id": self.robot_id,
+            "frames": [asdict(f) for f in self._frames],
+            "refusals": self.refusals,
+        }
         self.script.write_text(json.dumps(script))
         argv = [sys.executable, "-m", "tests.utils.scripted_robot", str(self.script)]
         argv += ["--journal", str(self.journal)]
@@ -139,6 +153,7 @@ def _telemetry(robot_id: str) -> str:
 
 def _app(script: dict, journal: Path) -> FastAPI:
     robot_id = script["robot_id"]
+    refusals: dict[str, str] = script.get("refusals", {})
     outbox = [OutboxFrame(**f) for f in script["frames"]]
     app = FastAPI()
 
@@ -166,9 +181,14 @@ def _app(script: dict, journal: Path) -> FastAPI:
         if not authorised(request.headers):
             return JSONResponse({"error": "unauthorized", "detail": "token"}, status_code=401)
         body = await request.json()
+        code = refusals.get(body["type"])
+        answer = {"status": "accepted", "reason": None, "reason_code": None}
+        if code is not None:
+            reason = f"{body['type']} refused: scripted {code}"
+            answer = {"status": "refused", "reason": reason, "reason_code": code}
         return JSONResponse(
-            {"command_id": body["command_id"], "type": body["type"], "status": "accepted",
-             "reason": None, "robot_id": robot_id, "boot_id": LIVE_BOOT,
+            {"command_id": body["command_id"], "type": body["type"], **answer,
+             "robot_id": robot_id, "boot_id": LIVE_BOOT,
              "t": datetime.now(UTC).isoformat(), "duplicate": False}
         )  # fmt: skip
 
