@@ -10,7 +10,9 @@ a restart of the robot's software until ``reset_estop``.
 Events and records go to the outbox through the stream hub before anyone sees
 them; telemetry is live only.
 
-:class:`~sim_robot.runtime.control_thread.RuntimeLoop` runs it on a thread.
+:class:`~sim_robot.runtime.control_thread.RuntimeLoop` runs it on a thread. Every command
+and tick holds :attr:`RobotRuntime.lock`, so a command may also come from another thread:
+the server hands ``estop`` over directly, never queued behind the control thread.
 """
 
 from __future__ import annotations
