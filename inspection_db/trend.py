@@ -20,8 +20,8 @@ stretch of thousands of assets is fitted without reading every inspection back.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "GAUGE_ACCURACY",
     "HORIZON_YEARS",
     "MIN_INSPECTIONS",
+    "REASON_CODES",
     "TREND_KINDS",
     "TREND_ORIGIN_DAY",
     "RegressionSums",
@@ -50,6 +51,11 @@ TREND_ORIGIN_DAY = 10_957.0
 """2000-01-01 in days since 1970: the origin of stored sums, near enough for their squares."""
 _RESOLUTION = 1e-9
 """A rate below this fraction of the mean reading a year is rounding, not change."""
+REASON_CODES = ("too_few_inspections", "same_date", "no_change", "uncertain")
+"""Why a trend has no rate, as a stable code (a dashboard words it in its own language):
+fewer than :data:`MIN_INSPECTIONS` (``inspections``, ``needed``); every inspection on one
+date; readings that do not change; an uncertainty as large as the rate
+(``uncertainty_per_year``, ``rate_per_year``)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,6 +123,10 @@ class Trend:
     intercept: float | None
     """The fitted value at ``origin_day``."""
     origin_day: float
+    reason_code: str | None = None
+    """The reason as one of :data:`REASON_CODES`; None with a rate."""
+    reason_params: Mapping[str, float] = field(default_factory=dict)
+    """The numbers the reason names, by name (see :data:`REASON_CODES`)."""
 
     @property
     def loss_per_year(self) -> float | None:
@@ -154,15 +164,20 @@ def fit_trend(sums: RegressionSums) -> Trend:
     """The least-squares rate and its uncertainty from the sums (see the module's text)."""
     n = sums.n
 
-    def none(reason: str) -> Trend:
-        return Trend(n, "not enough data", reason, None, None, None, sums.origin_day)
+    def none(code: str, reason: str, **params: float) -> Trend:
+        return Trend(n, "not enough data", reason, None, None, None, sums.origin_day, code, params)
 
     if n < MIN_INSPECTIONS:
-        return none(f"{n} inspection(s); a rate needs at least {MIN_INSPECTIONS}")
+        return none(
+            "too_few_inspections",
+            f"{n} inspection(s); a rate needs at least {MIN_INSPECTIONS}",
+            inspections=n,
+            needed=MIN_INSPECTIONS,
+        )
     t_mean = sums.s_t / n
     s_xx = sums.s_tt - sums.s_t * t_mean
     if s_xx <= 1e-9:
-        return none("every inspection has the same date")
+        return none("same_date", "every inspection has the same date")
     s_xy = sums.s_ty - sums.s_t * sums.s_y / n
     s_yy = sums.s_yy - sums.s_y * sums.s_y / n
     slope = s_xy / s_xx
@@ -174,7 +189,7 @@ def fit_trend(sums: RegressionSums) -> Trend:
     rate = slope * DAYS_PER_YEAR
     uncertainty = math.sqrt(scatter2 + gauge2) * DAYS_PER_YEAR
     if abs(rate) <= _RESOLUTION * max(1.0, abs(sums.s_y / n)):
-        return none("the readings do not change")
+        return none("no_change", "the readings do not change")
     if uncertainty >= abs(rate):
         return Trend(
             n,
@@ -184,5 +199,7 @@ def fit_trend(sums: RegressionSums) -> Trend:
             uncertainty,
             None,
             sums.origin_day,
+            "uncertain",
+            {"uncertainty_per_year": uncertainty, "rate_per_year": rate},
         )
     return Trend(n, "ok", None, rate, uncertainty, intercept, sums.origin_day)

@@ -141,6 +141,8 @@ def _kind_json(kind: db.KindHistory) -> dict[str, Any]:
             "inspections": trend.inspections,
             "status": trend.status,
             "reason": trend.reason,
+            "reason_code": trend.reason_code,
+            "reason_params": dict(trend.reason_params),
             "loss_per_year": trend.loss_per_year,
             "uncertainty_per_year": trend.uncertainty_per_year,
         },

@@ -60,6 +60,11 @@ def test_an_asset_has_its_history_with_the_loss_rate_and_projected_failure(backe
     assert [p["mean"] for p in coating["points"]] == list(ZINC)
     assert coating["trend"]["status"] == "ok"
     assert coating["trend"]["loss_per_year"] == pytest.approx(10.0)
+    assert (coating["trend"]["reason_code"], coating["trend"]["reason_params"]) == (None, {})
+    # The plate does not wear here: no rate, and why, as a code a dashboard words itself.
+    plate = next(h for h in body["history"] if h["kind"] == "plate_thickness")["trend"]
+    assert (plate["status"], plate["reason_code"]) == ("not enough data", "no_change")
+    assert plate["reason"] == "the readings do not change"
     fail = next(c for c in coating["crossings"] if c["limit"]["severity"] == "fail")
     # 90 - 10 t = 61 at t = 2.9 years after the first inspection.
     at = datetime.fromisoformat(fail["projected_at"])

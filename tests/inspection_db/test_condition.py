@@ -83,11 +83,18 @@ def test_below_three_inspections_or_a_rate_inside_its_uncertainty_is_not_enough_
     two = fit_trend(RegressionSums.of("coating_thickness", [(0.0, 90), (365.25, 80)], 0.0))
     assert (two.status, two.loss_per_year) == ("not enough data", None)
     assert two.reason == "2 inspection(s); a rate needs at least 3"
+    assert (two.reason_code, two.reason_params) == (
+        "too_few_inspections",
+        {"inspections": 2, "needed": 3},
+    )
     slow = fit_trend(
         RegressionSums.of("coating_thickness", [(0.0, 90), (365.25, 89.8), (730.5, 89.7)], 0.0)
     )
     assert (slow.status, slow.loss_per_year) == ("not enough data", None)
     assert slow.reason.startswith("the uncertainty (")
+    assert slow.reason_code == "uncertain"
+    assert slow.reason_params["uncertainty_per_year"] == slow.uncertainty_per_year
+    assert 0 < -slow.reason_params["rate_per_year"] <= slow.uncertainty_per_year
     assert slow.crossing(61.0, "below") is None
 
 
