@@ -9,7 +9,7 @@ The console's own code raises and clears alarms through :meth:`AlarmBoard.raise_
 :meth:`AlarmBoard.clear_alarm` (the link: ``link_lost``, ``link_stale``, ``record_refused``)::
 
     await board.raise_alarm("link_lost", "R1", None, "", "no stream from R1 for 5 s")
-    await board.clear_alarm("link_lost", "R1", "", cause="link restored")
+    await board.clear_alarm("link_lost", "R1", "", cause="link_restored")
 """
 
 from __future__ import annotations

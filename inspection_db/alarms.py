@@ -97,16 +97,17 @@ _DEFECT = (
     "threshold",
 )
 _FIELDS = tuple(f for f in AlarmRow.__slots__ if f not in (*_DEFECT, "unit"))
-_DEFECT_ID = case((Alarm.kind == "defect", cast(Alarm.key, BigInteger)))
+DEFECT_OF_ALARM = case((Alarm.kind == "defect", cast(Alarm.key, BigInteger)))
 """A defect alarm's key is its defect's id (:mod:`inspection_db.condition_hook`); the CASE
-keeps other kinds' keys (``motor_overcurrent``) from ever being cast."""
+keeps other kinds' keys (``motor_overcurrent``) from ever being cast. Join ``Defect.id`` to it
+for an alarm's defect (the audit trail does too)."""
 
 
 def _select() -> Select:
     """The fields of :class:`AlarmRow` but ``unit``: the alarm's, and its defect's if any."""
     return select(
         *(getattr(Alarm, f) for f in _FIELDS), *(getattr(Defect, f) for f in _DEFECT)
-    ).outerjoin(Defect, Defect.id == _DEFECT_ID)
+    ).outerjoin(Defect, Defect.id == DEFECT_OF_ALARM)
 
 
 @dataclass(frozen=True, slots=True)
@@ -261,7 +262,7 @@ def clear_alarm(
     at: datetime | None = None,
 ) -> list[AlarmRow]:
     """Clear the live alarm of a cause: ``clear_alarm(engine, "link_lost", "R1", "",
-    cause="link restored")``; returns what it cleared (empty if it was not live)."""
+    cause="link_restored")``; returns what it cleared (empty if it was not live)."""
     with writing(engine).begin() as conn:
         return clear_alarm_in(conn, kind, robot_id, key, cause=cause, at=at)
 

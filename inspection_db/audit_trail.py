@@ -16,8 +16,10 @@ from typing import Any
 
 from sqlalchemy import ColumnElement, Engine, Select, and_, or_, select
 
+from inspection_db.alarms import DEFECT_OF_ALARM
 from inspection_db.errors import InvalidInput
 from inspection_db.models import Alarm, CommandAudit, Defect, Repair
+from inspection_db.records import MEASUREMENT_UNITS
 
 __all__ = ["AUDIT_ACTIONS", "AuditEntry", "AuditPage", "list_audit_trail"]
 
@@ -95,6 +97,18 @@ def _commands() -> _Source:
     )
 
 
+_ALARM_DEFECT = (
+    "highway_code",
+    "direction",
+    "chainage_m",
+    "measurement_kind",
+    "worst_value",
+    "threshold",
+)
+"""A defect alarm's place and reading, as the defect has them now: a dashboard names them in
+its own language (the alarm's ``message`` is the console's English)."""
+
+
 def _alarm_acks() -> _Source:
     a = Alarm
     return _Source(
@@ -103,15 +117,20 @@ def _alarm_acks() -> _Source:
         a.acknowledged_by,
         a.robot_id,
         a.id,
-        lambda: select(
-            a.id,
-            a.acknowledged_at,
-            a.acknowledged_by,
-            a.robot_id,
-            a.kind,
-            a.message,
-            a.acknowledged_note,
-        ).where(a.acknowledged_at.is_not(None)),
+        lambda: (
+            select(
+                a.id,
+                a.acknowledged_at,
+                a.acknowledged_by,
+                a.robot_id,
+                a.kind,
+                a.message,
+                a.acknowledged_note,
+                *(getattr(Defect, f) for f in _ALARM_DEFECT),
+            )
+            .outerjoin(Defect, Defect.id == DEFECT_OF_ALARM)
+            .where(a.acknowledged_at.is_not(None))
+        ),
         lambda r: AuditEntry(
             r.acknowledged_at,
             r.acknowledged_by,
@@ -119,9 +138,15 @@ def _alarm_acks() -> _Source:
             r.robot_id,
             r.kind,
             r.id,
-            {"message": r.message, "note": r.acknowledged_note},
+            {"message": r.message, "note": r.acknowledged_note}
+            | (_defect_of(r) if r.kind == "defect" else {}),
         ),
     )
+
+
+def _defect_of(r: Any) -> dict[str, Any]:
+    unit = MEASUREMENT_UNITS.get(r.measurement_kind or "")
+    return {f: getattr(r, f) for f in _ALARM_DEFECT} | {"unit": unit}
 
 
 def _defect_acks() -> _Source:

@@ -179,7 +179,7 @@ def _defect_alarms(
     for change in changes:
         key = str(change.defect_id)
         if change.change == "closed":
-            clear_alarm_in(conn, "defect", None, key, cause="closed by a later inspection", at=at)
+            clear_alarm_in(conn, "defect", None, key, cause="defect_closed", at=at)
         elif change.severity == "fail":
             unit = MEASUREMENT_UNITS.get(change.measurement_kind, "")
             message = (

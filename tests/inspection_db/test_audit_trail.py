@@ -14,6 +14,7 @@ from inspection_db import (
     create_session,
     ensure_route,
     ingest,
+    list_alarms,
     list_audit_trail,
     list_defects,
     raise_alarm,
@@ -63,6 +64,25 @@ def test_the_trail_lists_every_act_newest_first_with_its_person(engine, acts):
     pause = trail[-1]
     assert (pause.detail["accepted"], pause.detail["reason"]) == (False, "estop latched")
     assert trail[1].detail["note"] == "order a panel"
+
+
+def test_a_defect_alarms_acknowledgement_carries_the_defects_place_and_reading(engine, acts):
+    (alarm,) = [a for a in list_alarms(engine).items if a.kind == "defect"]
+    acknowledge_alarm(engine, alarm.id, by="Engineer Li", at=_minute(6))
+    defect_ack, estop_ack = list_audit_trail(engine, action="alarm_acknowledged").items
+    assert (defect_ack.subject, estop_ack.subject) == ("defect", "estop")
+    # Beside the console's English message: what a dashboard names in its own language.
+    place = ("highway_code", "direction", "chainage_m", "measurement_kind", "worst_value", "unit")
+    assert [defect_ack.detail[k] for k in place] == [
+        "G4",
+        "up",
+        acts.chainage_m,
+        "plate_thickness",
+        3.0,
+        "mm",
+    ]
+    assert defect_ack.detail["threshold"] == acts.threshold
+    assert set(estop_ack.detail) == {"message", "note"}  # a robot's alarm has no place
 
 
 def test_the_trail_filters_by_robot_person_action_and_time(engine, acts):

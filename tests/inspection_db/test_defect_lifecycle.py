@@ -168,7 +168,7 @@ def test_a_fail_severity_defect_raises_an_alarm_that_closing_clears(engine, insp
     assert alarm_changes(engine, 0)[-1].chainage_m == 12012.0
     inspect(4.1, 180)
     (alarm,) = list_alarms(engine).items
-    assert (alarm.state, alarm.cleared_by) == ("cleared", "closed by a later inspection")
+    assert (alarm.state, alarm.cleared_by) == ("cleared", "defect_closed")
     assert alarm.highway_code == "G4"  # the history keeps the place
 
 
