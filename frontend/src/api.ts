@@ -2,6 +2,7 @@
 // origin); this turns FastAPI's {"detail": ...} answers into errors a person can
 // read, and tells auth.ts when an answer says the sign-in has lapsed.
 import type { CommandBody, CommandReply } from "./backend-types";
+import { t } from "./i18n";
 
 let onUnauthorized: (() => void) | null = null;
 
@@ -53,9 +54,9 @@ async function request<T>(method: string, path: string, body?: unknown): Promise
   } catch (err) {
     const e = err as Error;
     if (e.name === "TimeoutError") {
-      throw new ApiError(0, `no answer from the backend in ${REQUEST_TIMEOUT_MS / 1000} s`);
+      throw new ApiError(0, t("error.noAnswer", { seconds: REQUEST_TIMEOUT_MS / 1000 }));
     }
-    throw new ApiError(0, `backend unreachable: ${e.message}`);
+    throw new ApiError(0, t("error.unreachable", { error: e.message }));
   }
   const text = await response.text();
   let parsed: unknown = null;

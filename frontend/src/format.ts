@@ -132,7 +132,7 @@ export function parseSessionDate(text: string): string | null {
   const day = /^(\d{4})-(\d{2})-(\d{2})$/.exec(s);
   const at = day ? new Date(`${s}T09:00:00Z`) : null;
   if (!at || Number.isNaN(at.getTime()) || at.toISOString().slice(0, 10) !== s) {
-    throw new RangeError(`session date must be a day like 2027-06-01, or empty for today, got "${text}"`);
+    throw new RangeError(t("error.sessionDate", { text }));
   }
   return at.toISOString();
 }

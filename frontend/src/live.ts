@@ -3,6 +3,7 @@
 // screen shows is current.
 import { backoffDelayMs } from "./backoff";
 import type { LiveFrame } from "./backend-types";
+import { t } from "./i18n";
 
 export type LinkState =
   | { state: "connecting"; attempt: number }
@@ -56,7 +57,7 @@ export class LiveSocket {
       this.socket = null;
       const attempt = Math.max(1, this.attempt);
       const delay = backoffDelayMs(attempt);
-      const reason = ev.reason || (ev.code === 1006 ? "connection lost" : `closed (${ev.code})`);
+      const reason = ev.reason || (ev.code === 1006 ? t("link.connectionLost") : t("link.closed", { code: ev.code }));
       this.onLink({ state: "waiting", attempt, retryAt: Date.now() + delay, reason });
       this.timer = window.setTimeout(() => this.connect(), delay);
     };

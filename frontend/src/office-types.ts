@@ -101,7 +101,12 @@ export interface KindTrend {
   inspections: number;
   /** `ok`, or `not enough data` (with `reason`). */
   status: string;
+  /** Why there is no rate, in the console's English. */
   reason: string | null;
+  /** The same as a stable code (`too_few_inspections`, `same_date`, `no_change`, `uncertain`),
+   * with the numbers it names: the dashboard words it in the page's language. */
+  reason_code: string | null;
+  reason_params: Record<string, number>;
   loss_per_year: number | null;
   uncertainty_per_year: number | null;
 }

@@ -24,8 +24,8 @@ export function t(key: MessageKey, params: Record<string, string | number> = {})
 
 /** The text of a key built from a wire value (`refusal.${code}`), or null when the
  * catalogue has no such key: a robot may send a value this dashboard does not know yet. */
-export function translated(key: string): string | null {
-  return Object.hasOwn(en, key) ? t(key as MessageKey) : null;
+export function translated(key: string, params: Record<string, string | number> = {}): string | null {
+  return Object.hasOwn(en, key) ? t(key as MessageKey, params) : null;
 }
 
 /** A wire value's name (`event.session_ended`), or the value made readable. */

@@ -5,11 +5,11 @@
 import { useState } from "preact/hooks";
 import { ApiError } from "../api";
 import { may } from "../auth";
-import { formatClock, humanise } from "../format";
+import { formatClock } from "../format";
 import { nameOf, t, type MessageKey } from "../i18n";
 import type { AlarmRow } from "../office-types";
 import { store } from "../state";
-import { acknowledgeAlarms, alarmMessage, alarmSource } from "./alarms";
+import { acknowledgeAlarms, alarmMessage, alarmSource, clearedCause } from "./alarms";
 import { dateText } from "./condition/strip-query";
 import { EmptyRow, HeaderRow, usePagedList } from "./paged-list";
 
@@ -53,7 +53,9 @@ function Row({ a }: { a: AlarmRow }) {
       <td data-field="acknowledged">
         {a.acknowledged_by ? t("alarms.ackedBy", { person: a.acknowledged_by, time: when(a.acknowledged_at), note: a.acknowledged_note || "—" }) : <Acknowledge alarm={a} />}
       </td>
-      <td>{a.cleared_at ? t("alarms.clearedBy", { cause: humanise(a.cleared_by), time: when(a.cleared_at) }) : "—"}</td>
+      <td data-field="cleared" data-cause={a.cleared_by ?? ""}>
+        {a.cleared_at ? t("alarms.clearedBy", { cause: clearedCause(a.cleared_by), time: when(a.cleared_at) }) : "—"}
+      </td>
     </tr>
   );
 }

@@ -6,11 +6,11 @@ import { render } from "preact";
 import { api, ApiError } from "../api";
 import { may } from "../auth";
 import { formatClock, formatNumber, formatRoadChainage } from "../format";
-import { nameOf, t } from "../i18n";
+import { nameOf, t, translated } from "../i18n";
 import type { AlarmRow } from "../office-types";
 import { store } from "../state";
 import { unitText } from "./condition/strip-query";
-import { kindName } from "./kind-names";
+import { kindName, repairName } from "./kind-names";
 
 const LOUD = new Set(["alarm", "fault"]);
 
@@ -53,6 +53,21 @@ export function alarmMessage(a: AlarmRow): string {
     });
   }
   return a.message;
+}
+
+/** `cleared_by` as archives written before the cause became a code have it. */
+const OLD_CAUSES: Record<string, string> = { "closed by a later inspection": "defect_closed" };
+
+/**
+ * What cleared an alarm (its `cleared_by`) in the page's language: the console's own cause
+ * (`defect_closed`, `estop_delivered`), a repair's kind, or the event that ended it
+ * (`estop_reset`, `link_restored`, `session_ended`).
+ */
+export function clearedCause(cause: string | null): string {
+  if (!cause) return "—";
+  const code = OLD_CAUSES[cause] ?? cause;
+  if (code === "repair" || code === "replacement") return repairName(code);
+  return translated(`cleared.${code}`) ?? nameOf("event", code);
 }
 
 /** The shared alarms still waiting for someone, newest first. */

@@ -95,8 +95,8 @@ export class ArchiveView {
           h("td", { class: `status-${s.status}`, title: s.end_cause ? nameOf("cause", s.end_cause) : "" }, sessionStatus(s)),
           h("td", {}, formatDateTime(s.started_at)),
           h("td", {}, s.ended_at ? formatClock(s.ended_at) : "—"),
-          h("td", {}, s.route ? `${s.route.highway_code} ${s.route.direction} ${formatRoadChainage(s.route.chainage_origin_m)} +${s.route.length_m} m` : "—"),
-          h("td", { title: s.standard_profile }, s.standard_profile),
+          h("td", {}, s.route ? `${s.route.highway_code} ${nameOf("direction", s.route.direction)} ${formatRoadChainage(s.route.chainage_origin_m)} +${s.route.length_m} m` : "—"),
+          h("td", { title: s.standard_profile, "data-field": "standard" }, s.standard_profile),
           h("td", { class: "num" }, s.posts_inspected),
           h("td", { class: "num" }, s.measurements),
           h("td", { class: s.fails ? "num verdict-fail" : s.warnings ? "num verdict-warning" : "num" }, `${s.warnings} / ${s.fails}`),
@@ -211,7 +211,7 @@ export class ArchiveView {
         `/api/defects${query({ session_id: sessionId, limit: 1000 })}`,
       );
       const rows = res.data.map((d) => {
-        const ackCell = h("td", {});
+        const ackCell = h("td", { "data-field": "acknowledged" });
         const paint = (row: DefectRow) => {
           if (row.acknowledged_by) {
             ackCell.replaceChildren(`✓ ${row.acknowledged_by ?? ""}`);
@@ -237,7 +237,7 @@ export class ArchiveView {
           h("td", {}, nameOf("asset", d.asset_kind)),
           h("td", {}, formatRoadChainage(d.chainage_m)),
           h("td", {}, nameOf("defect", d.kind)),
-          h("td", {}, nameOf("severity", d.severity)),
+          h("td", {}, nameOf("verdict", d.severity)),
           h("td", { title: d.rule_id }, t("archive.defectDetail", {
             kind: nameOf("kind", d.measurement_kind),
             worst: formatUpTo(d.worst_value, 3),
@@ -277,7 +277,7 @@ export class ArchiveView {
           h("td", { title: e.t }, formatClock(e.t)),
           h("td", {}, nameOf("severity", e.severity)),
           h("td", {}, nameOf("event", e.event)),
-          h("td", {}, e.message),
+          h("td", { class: "msg" }, e.message),
         ),
       );
       const body = box.querySelector("tbody");

@@ -1,11 +1,13 @@
 // The audit, visible: who sent which command to which robot and the robot's answer, who
 // acknowledged which alarm and defect, who recorded which repair; filtered by robot, person,
 // kind of act and time, newest first, page by page.
-import { formatChainage, formatClock, humanise } from "../format";
+import { formatChainage, formatClock } from "../format";
 import { nameOf, t, type MessageKey } from "../i18n";
-import type { AuditAction, AuditEntry } from "../office-types";
+import type { AlarmRow, AuditAction, AuditEntry } from "../office-types";
+import { alarmMessage, alarmSource } from "./alarms";
 import { auditFiltersOf } from "./audit-filters";
 import { dateText } from "./condition/strip-query";
+import { defectName, repairName } from "./kind-names";
 import { EmptyRow, fieldsOf, HeaderRow, usePagedList } from "./paged-list";
 
 const PAGE = 100;
@@ -23,17 +25,45 @@ function answer(d: Record<string, unknown>) {
   return <>{t("audit.refusedBecause", { reason: "" })}{words(d.reason)}</>;
 }
 
-function detail(e: AuditEntry) {
+/** The person's note, after what the act was about. */
+function note(d: Record<string, unknown>) {
+  return d.note ? <> — <span data-field="note">{String(d.note)}</span></> : null;
+}
+
+function about(e: AuditEntry) {
   const d = e.detail;
   switch (e.action) {
     case "command":
       return answer(d);
-    case "alarm_acknowledged":
-      return `${String(d.message ?? "")}${d.note ? ` — ${String(d.note)}` : ""}`;
+    case "alarm_acknowledged": {
+      // A defect's alarm is named by its place and reading in the page's language; another's
+      // message is the robot's (or the link's) words.
+      if (e.subject !== "defect" || !d.highway_code) return words(d.message ?? "");
+      const alarm = { ...d, kind: e.subject, robot_id: e.robot_id } as unknown as AlarmRow;
+      return t("audit.defectAlarm", { place: alarmSource(alarm), reading: alarmMessage(alarm) });
+    }
     case "defect_acknowledged":
-      return `${String(d.highway_code ?? "")} ${String(d.direction ?? "")} ${formatChainage(d.chainage_m as number)}${d.note ? ` — ${String(d.note)}` : ""}`;
+      return `${String(d.highway_code ?? "")} ${nameOf("direction", d.direction as string)} ${formatChainage(d.chainage_m as number)}`;
     case "repair":
-      return `${t("audit.asset", { id: String(d.asset_id) })}${d.note ? ` — ${String(d.note)}` : ""}`;
+      return t("audit.asset", { id: String(d.asset_id) });
+  }
+}
+
+function detail(e: AuditEntry) {
+  return <>{about(e)}{e.action !== "command" && note(e.detail)}</>;
+}
+
+/** What the act was about: the command, the alarm's kind, the defect's kind, the repair's. */
+function subject(e: AuditEntry): string {
+  switch (e.action) {
+    case "command":
+      return nameOf("command", e.subject);
+    case "alarm_acknowledged":
+      return nameOf("event", e.subject);
+    case "defect_acknowledged":
+      return defectName(e.subject);
+    case "repair":
+      return repairName(e.subject);
   }
 }
 
@@ -78,7 +108,7 @@ export function AuditView() {
                 <td data-field="person">{e.person}</td>
                 <td>{t(`audit.action.${e.action}`)}</td>
                 <td>{e.robot_id ?? "—"}</td>
-                <td data-field="subject">{e.action === "command" ? nameOf("command", e.subject) : humanise(e.subject)}</td>
+                <td data-field="subject">{subject(e)}</td>
                 <td data-field="detail">{detail(e)}</td>
               </tr>
             ))}

@@ -156,7 +156,7 @@ export function buildCommandPanel(container: HTMLElement): void {
   const sessionDate = h("input", {
     name: "session_date",
     type: "date",
-    title: "Simulated robots only: hold the session on this day; the simulated guardrail has aged to it. Empty: today",
+    title: t("commands.sessionDateTitle"),
   });
 
   const target_m = h("input", { name: "target_distance_m", type: "number", step: "any", placeholder: "25", style: "width:6em" });

@@ -1,6 +1,7 @@
 // The defects view's filter form read into GET /api/defects' query (road chainage typed as
 // K12+000 or metres); throws naming the field that is wrong.
 import { parseChainage } from "../format.ts";
+import { t } from "../i18n/index.ts";
 
 export type DefectFilters = Record<
   "highway" | "direction" | "chainage_min" | "chainage_max" | "rule_id" | "severity" | "state",
@@ -18,7 +19,7 @@ export function defectFiltersOf(fields: Record<string, string>): DefectFilters {
     }
   };
   const [lo, hi] = [stake("chainage_min"), stake("chainage_max")];
-  if (lo && hi && Number(hi) < Number(lo)) throw new RangeError(`chainage_max must not be before chainage_min (${lo} m), got ${hi} m`);
+  if (lo && hi && Number(hi) < Number(lo)) throw new RangeError(t("error.rangeOrder", { lo, hi }));
   return {
     highway: text("highway"),
     direction: text("direction"),

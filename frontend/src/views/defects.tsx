@@ -5,10 +5,11 @@ import { useState } from "preact/hooks";
 import { api, ApiError } from "../api";
 import { may } from "../auth";
 import type { DefectRow } from "../backend-types";
-import { formatChainage, formatNumber, humanise } from "../format";
-import { t, type MessageKey } from "../i18n";
+import { formatChainage, formatNumber } from "../format";
+import { nameOf, t, type MessageKey } from "../i18n";
 import { dateText, unitText } from "./condition/strip-query";
 import { defectFiltersOf } from "./defect-filters";
+import { defectName, kindName } from "./kind-names";
 import { EmptyRow, fieldsOf, HeaderRow, usePagedList } from "./paged-list";
 
 const PAGE = 50;
@@ -73,11 +74,13 @@ function Row({ d, update }: { d: DefectRow; update: (row: DefectRow) => void }) 
   const unit = unitText(d.unit);
   return (
     <tr data-defect-id={d.id} data-state={d.state} class={d.severity === "fail" ? "verdict-fail" : "verdict-warning"}>
-      <td>{`${d.asset_kind} #${d.asset_id}`}</td>
-      <td>{`${d.highway_code} ${d.direction} ${formatChainage(d.chainage_m)}`}</td>
-      <td>{humanise(d.kind)}</td>
-      <td>{d.rule_id}</td>
-      <td>{d.severity}</td>
+      <td>{`${nameOf("asset", d.asset_kind)} #${d.asset_id}`}</td>
+      <td>{`${d.highway_code} ${nameOf("direction", d.direction)} ${formatChainage(d.chainage_m)}`}</td>
+      <td data-field="defect" data-kind={d.kind} title={kindName(d.measurement_kind)}>
+        {defectName(d.kind)}
+      </td>
+      <td data-field="rule">{d.rule_id}</td>
+      <td data-field="severity">{nameOf("verdict", d.severity)}</td>
       <td class="num">{`${formatNumber(d.worst_value, 2, unit)} / ${formatNumber(d.threshold, 2)}`}</td>
       <td class="num">{d.readings}</td>
       <td data-field="state">

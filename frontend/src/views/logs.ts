@@ -5,6 +5,7 @@ import { formatClock, formatNumber, formatRoadChainage, routeChainage } from "..
 import { language, nameOf, t } from "../i18n";
 import { routeOf } from "../session-routes";
 import { store } from "../state";
+import { unitText } from "./condition/strip-query";
 
 const SHOWN = 80;
 /** Window event asking the archive tab to open a session (detail: session id). */
@@ -87,7 +88,7 @@ export function renderReadings(body: HTMLElement): void {
           `${store.robots.size > 1 ? `${r.robot_id} ` : ""}${r.data.post_number == null ? "—" : `#${r.data.post_number}`}`,
         ),
         h("td", {}, nameOf("kind", r.data.measurement)),
-        h("td", { class: "num" }, formatNumber(r.data.value, 2, r.data.unit === "um" ? "µm" : r.data.unit)),
+        h("td", { class: "num" }, formatNumber(r.data.value, 2, unitText(r.data.unit))),
         h("td", { class: "verdict" }, nameOf("verdict", r.verdict)),
         h("td", {}, formatRoadChainage(routeChainage(r.data.chainage_m, routeOf(r.data.session_id, redraw)))),
         h("td", {}, formatClock(r.t)),

@@ -6,6 +6,7 @@ import type { MeasurementRow, Verdict } from "../backend-types";
 import { MeasurementKindValues, type RouteRef } from "../contract.gen";
 import { formatNumber, formatRoadChainage, routeChainage } from "../format";
 import { t, type MessageKey } from "../i18n";
+import { unitText } from "./condition/strip-query";
 import { kindName } from "./kind-names";
 import { filtersOf, type MeasurementFilters } from "./measurement-filters";
 
@@ -33,8 +34,8 @@ function Row({ m, route }: { m: MeasurementRow; route: RouteRef | null }) {
       <td>{m.post_number ?? "—"}</td>
       <td>{formatRoadChainage(routeChainage(m.chainage_m, route))}</td>
       <td>{kindName(m.kind)}</td>
-      <td class="num">{formatNumber(m.value, 2, m.unit === "um" ? "µm" : m.unit)}</td>
-      <td>{m.sensor}</td>
+      <td class="num">{formatNumber(m.value, 2, unitText(m.unit))}</td>
+      <td data-field="sensor">{m.sensor}</td>
       <td class="num">{formatNumber(m.quality, 2)}</td>
       <td class={`verdict verdict-${m.verdict ?? "none"}`}>{verdictName(m.verdict)}</td>
     </tr>

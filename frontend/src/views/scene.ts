@@ -42,14 +42,19 @@ function show(box: HTMLElement, src: string): void {
   );
 }
 
+/** Why there is no view, worded at every redraw: a change of language rewords it. */
+function unavailable(box: HTMLElement, why: () => string): void {
+  shown = () => box.replaceChildren(h("p", { class: "empty" }, t("scene.unavailable", { error: why() })));
+  shown();
+}
+
 export async function mountScene(box: HTMLElement): Promise<void> {
   try {
     const { url } = await api.get<{ url: string | null }>("/api/viser");
-    if (!url) throw new Error(t("scene.disabled"));
+    if (!url) return unavailable(box, () => t("scene.disabled"));
     show(box, viserUrlFor(url, window.location));
   } catch (err) {
     const error = (err as Error).message;
-    shown = () => box.replaceChildren(h("p", { class: "empty" }, t("scene.unavailable", { error })));
-    shown();
+    unavailable(box, () => error);
   }
 }

@@ -7,9 +7,13 @@ import { t } from "../i18n";
 import { createUPlot, type PlotData, type PlotHandle, type PlotOptions } from "../uplot-chart";
 import { DISTANCE_COLOUR, SPEED_COLOUR } from "./live-plot";
 
-/** Bucket length giving about `target` buckets over a session of this many ms. */
+/** The longest bucket the telemetry API gives (a day). */
+const BUCKET_MAX_S = 86_400;
+
+/** Bucket length giving about `target` buckets over a session of this many ms; a session
+ * still running after months gets a bucket a day (more buckets, not a refused request). */
 export function bucketSecondsFor(durationMs: number, target = 300): number {
-  return Math.max(1, Math.ceil(durationMs / 1000 / target));
+  return Math.min(BUCKET_MAX_S, Math.max(1, Math.ceil(durationMs / 1000 / target)));
 }
 
 const fill = (colour: string) => `${colour}33`;

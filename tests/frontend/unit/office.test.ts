@@ -3,7 +3,7 @@
 import assert from "node:assert/strict";
 import { test } from "node:test";
 import { auditFiltersOf } from "../../../frontend/src/views/audit-filters.ts";
-import { lossText, stripColumns, stripQueryOf } from "../../../frontend/src/views/condition/strip-query.ts";
+import { lossText, reasonText, stripColumns, stripQueryOf } from "../../../frontend/src/views/condition/strip-query.ts";
 import { defectFiltersOf } from "../../../frontend/src/views/defect-filters.ts";
 
 const STRETCH = { highway: " G30 ", direction: "up", chainage_min: "K12+000", chainage_max: "17000" };
@@ -53,6 +53,16 @@ test("a loss rate reads with its uncertainty, and not at all without enough data
   assert.equal(lossText({ status: "not enough data", loss_per_year: null, uncertainty_per_year: null }, "um"), null);
   // A rate computed but flagged (its uncertainty exceeds it) is not shown as a rate.
   assert.equal(lossText({ status: "not enough data", loss_per_year: 0.5, uncertainty_per_year: 2 }, "mm"), null);
+});
+
+test("a trend without a rate says why from its code, else in the console's words", () => {
+  const few = { reason: "2 inspection(s); a rate needs at least 3", reason_code: "too_few_inspections", reason_params: { inspections: 2, needed: 3 } };
+  assert.equal(reasonText(few, "um"), "2 inspection(s); a rate needs at least 3");
+  const uncertain = { reason: "…", reason_code: "uncertain", reason_params: { uncertainty_per_year: 1.5, rate_per_year: -0.5 } };
+  assert.equal(reasonText(uncertain, "um"), "the uncertainty (1.50 µm a year) is as large as the rate (-0.50 µm a year)");
+  // A code this dashboard does not know yet, or an older console without codes: its words.
+  assert.equal(reasonText({ reason: "a new reason", reason_code: "newer_code", reason_params: {} }, "mm"), "a new reason");
+  assert.equal(reasonText({ reason: "the readings do not change", reason_code: null, reason_params: {} }, "mm"), "the readings do not change");
 });
 
 test("defect filters take stakes or metres and refuse a range that runs backwards", () => {

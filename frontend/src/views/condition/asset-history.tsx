@@ -7,7 +7,7 @@ import { nameOf, t, type MessageKey } from "../../i18n";
 import type { AssetDetail, KindHistory } from "../../office-types";
 import { kindName } from "../kind-names";
 import { HeaderRow } from "../paged-list";
-import { dateText, lossText, unitText } from "./strip-query";
+import { dateText, lossText, reasonText, unitText } from "./strip-query";
 
 const COLUMNS: MessageKey[] = ["condition.inspected", "condition.session", "condition.mean", "condition.range", "condition.readings"];
 
@@ -20,7 +20,7 @@ function Kind({ history }: { history: KindHistory }) {
       <h4>{kindName(history.kind)}</h4>
       {trend && (
         <p class="trend" data-field="trend" data-status={trend.status}>
-          {loss ? t("condition.lossRate", { rate: loss }) : t("condition.notEnoughData", { reason: trend.reason ?? "" })}
+          {loss ? t("condition.lossRate", { rate: loss }) : t("condition.notEnoughData", { reason: reasonText(trend, history.unit) })}
         </p>
       )}
       {history.crossings.map((c) => (

@@ -1,6 +1,7 @@
 // The condition view's logic without DOM: its form read into the strip's query, the strip's
 // series laid out for uPlot, and the words for a loss rate and a projected crossing.
 import { formatNumber, parseChainage } from "../../format.ts";
+import { t, translated } from "../../i18n/index.ts";
 import type { KindTrend, StripSeries } from "../../office-types.ts";
 
 export interface StripQuery {
@@ -14,9 +15,9 @@ export interface StripQuery {
 /** The form's fields as the strip API takes them; throws naming the field that is wrong. */
 export function stripQueryOf(fields: Record<string, string>): StripQuery {
   const highway = (fields.highway ?? "").trim();
-  if (!highway) throw new RangeError("highway: give the highway's code, e.g. G30");
+  if (!highway) throw new RangeError(t("error.highway"));
   const direction = fields.direction;
-  if (direction !== "up" && direction !== "down") throw new RangeError(`direction must be up or down, got "${direction}"`);
+  if (direction !== "up" && direction !== "down") throw new RangeError(t("error.direction", { text: String(direction) }));
   const stake = (name: string) => {
     try {
       return parseChainage(fields[name] ?? "");
@@ -25,11 +26,11 @@ export function stripQueryOf(fields: Record<string, string>): StripQuery {
     }
   };
   const [lo, hi] = [stake("chainage_min"), stake("chainage_max")];
-  if (!(hi > lo)) throw new RangeError(`chainage_max must be beyond chainage_min (${lo} m), got ${hi} m`);
+  if (!(hi > lo)) throw new RangeError(t("error.stretchOrder", { lo, hi }));
   const months = (fields.fails_within_months ?? "").trim();
   const within = months ? Number(months) : null;
   if (within !== null && !(Number.isFinite(within) && within >= 0 && within <= 600)) {
-    throw new RangeError(`fails_within_months must be 0 to 600 months, or empty, got "${months}"`);
+    throw new RangeError(t("error.months", { text: months }));
   }
   return { highway, direction, chainage_min: lo, chainage_max: hi, fails_within_months: within };
 }
@@ -44,9 +45,9 @@ export function stripColumns(series: StripSeries): number[][] {
   return [x, points.map((p) => p.mean), ...series.limits.map((l) => x.map(() => l.threshold))];
 }
 
-/** A unit as people write it. */
+/** A unit as people write it; a count has none. */
 export function unitText(unit: string): string {
-  return unit === "um" ? "µm" : unit === "deg" ? "°" : unit;
+  return unit === "um" ? "µm" : unit === "deg" ? "°" : unit === "count" ? "" : unit;
 }
 
 /**
@@ -56,7 +57,19 @@ export function unitText(unit: string): string {
 export function lossText(trend: Pick<KindTrend, "status" | "loss_per_year" | "uncertainty_per_year">, unit: string): string | null {
   if (trend.status !== "ok" || trend.loss_per_year == null) return null;
   const u = trend.uncertainty_per_year == null ? "" : ` ± ${formatNumber(trend.uncertainty_per_year, 2)}`;
-  return `${formatNumber(trend.loss_per_year, 2)}${u} ${unitText(unit)}/yr`;
+  return `${formatNumber(trend.loss_per_year, 2)}${u} ${t("condition.perYear", { unit: unitText(unit) })}`;
+}
+
+/**
+ * Why a trend has no rate, in the page's language from its `reason_code` (`3 inspections;
+ * a rate needs at least 3`); the console's English words for a code this dashboard does not
+ * know yet.
+ */
+export function reasonText(trend: Pick<KindTrend, "reason" | "reason_code" | "reason_params">, unit: string): string {
+  const p = trend.reason_params ?? {};
+  const perYear = (v: number | undefined) => formatNumber(v, 2, unitText(unit));
+  const params = { inspections: p.inspections ?? "—", needed: p.needed ?? "—", uncertainty: perYear(p.uncertainty_per_year), rate: perYear(p.rate_per_year) };
+  return (trend.reason_code && translated(`trend.reason.${trend.reason_code}`, params)) || trend.reason || "";
 }
 
 /** An ISO instant as its calendar date, `2027-03-01`. */
