@@ -4,7 +4,8 @@ either language; shared alarms seen by two pages (one acknowledges, the other sh
 kept across a backend restart; the condition strip with its limit lines and an asset's
 history, opening on the archive's latest stretch, then around the robot on its route, and
 keeping the person's own choice; a defect acknowledged in the page names the person; the
-audit lists a command with its person.
+audit lists a command with its person; and in 中文 every office tab names what the code
+words (kinds, directions, severities, what cleared an alarm, why a trend has no rate).
 
 The tests run in file order: the defect alarms are looked at before the e-stop test
 acknowledges every alarm, and the robot's session is started last."""
@@ -20,6 +21,7 @@ from tests.utils.archives import seed_yearly_inspections
 from tests.utils.backend_process import BackendProcess
 from tests.utils.console import command, one_robot, robot_status, shared_alarms, wait_for
 from tests.utils.dashboard_page import dashboard_page
+from tests.utils.page_language import PAGE_TEXT, code_text, english_fragments, english_words
 from tests.utils.robot_process import RobotProcess
 
 pytestmark = pytest.mark.browser
@@ -255,6 +257,82 @@ def test_the_audit_tab_lists_a_command_with_its_person_and_answer(page, backend)
     page.fill("#audit-form [name=person]", "nobody-of-this-crew")
     page.click("#audit-form button[type=submit]")
     expect(page.locator("#audit-table tr[data-action]")).to_have_count(0)
+
+
+RAW = re.compile(r"plate_thickness|thin_plate|\b(up|down)\b|not enough|link_restored|estop_reset")
+"""The wire's values and the console's English a 中文 page must not show as such."""
+
+
+def assert_chinese(part, *data: str) -> None:
+    """What the code wrote in ``part`` (people's and robots' words aside, and ``data``: robot
+    ids, a highway's code) has no English word, and no fragment of the English catalogue."""
+    text = code_text(part, *data)
+    assert english_words(text) == [] and not RAW.search(text), text
+
+
+def test_in_chinese_every_office_tab_names_kinds_directions_causes_and_reasons(page, backend):
+    choose_language(page, "zh")
+    # Condition: panel 7's history; its plate does not wear, and the page says why in 中文.
+    open_tab(page, "condition")
+    page.locator("#condition-worst tr[data-kind='coating_thickness']").first.click()
+    plate = page.locator("#asset-history [data-kind='plate_thickness'] [data-field='trend']")
+    expect(plate).to_have_attribute("data-status", "not enough data")
+    expect(plate).to_have_text("数据不足：读数没有变化")
+    expect(page.locator("#asset-history [data-field='trend']").first).to_contain_text("µm/年")
+    assert_chinese(page.locator("[data-pane='condition']"), "G30")
+
+    # Defects: post 19's thin plate by its name, place and severity; repaired from the page.
+    open_tab(page, "defects")
+    page.fill("#defects-form [name=highway]", "G30")
+    page.click("#defects-form button[type=submit]")
+    thin = page.locator("#defects-table tr:has([data-field='defect'][data-kind='thin_plate'])")
+    expect(thin).to_have_count(1)
+    expect(thin.locator("[data-field='defect']")).to_have_text("板厚不足")
+    expect(thin.locator("[data-field='severity']")).to_have_text("不合格")
+    expect(thin).to_contain_text("G30 上行 K1+")
+    assert_chinese(page.locator("[data-pane='defects']"), "G30")
+    defect_id = thin.get_attribute("data-defect-id")
+    thin.locator("[data-action='repair'] [name=note]").fill("换板")
+    thin.locator("[data-action='repair'] button[type=submit]").click()
+    expect(thin).to_have_attribute("data-state", "repaired")
+    expect(thin.locator("[data-field='state']")).to_have_text("已维修")
+
+    # Alarms: what cleared each, in 中文 (the e-stop's reset, the plate's repair).
+    (plate_alarm,) = [a for a in shared_alarms(backend, kind="defect") if a["key"] == defect_id]
+    (estop,) = [a for a in shared_alarms(backend, kind="estop") if a["robot_id"] == "sim-a"]
+    open_tab(page, "alarms")
+    repaired = page.locator(f"#alarm-history tr[data-alarm='{plate_alarm['id']}']")
+    expect(repaired).to_have_attribute("data-state", "cleared")
+    expect(repaired.locator("[data-field='cleared']")).to_have_attribute("data-cause", "repair")
+    expect(repaired.locator("[data-field='cleared']")).to_have_text(re.compile(r"^维修，"))
+    reset = page.locator(f"#alarm-history tr[data-alarm='{estop['id']}'] [data-field='cleared']")
+    expect(reset).to_have_attribute("data-cause", "estop_reset")
+    expect(reset).to_have_text(re.compile(r"^急停复位，"))
+    assert_chinese(page.locator("[data-pane='alarms']"), "G30", "sim-a")
+
+    # Audit: the repair, the acknowledgements (a defect's alarm by its place and reading),
+    # the commands, each named in 中文.
+    open_tab(page, "audit")
+    expect(page.locator("#audit-table tr[data-action='repair']").first).to_contain_text("维修")
+    acked = page.locator("#audit-table tr[data-action='alarm_acknowledged']")
+    expect(acked.filter(has_text="G30 上行 K1+").first).to_contain_text("限值")
+    assert_chinese(page.locator("[data-pane='audit']"), "G30", "sim-a")
+
+    # Archive: the last inspection, its route, posts, defects and events.
+    open_tab(page, "archive")
+    page.click("#archive-sessions tr[data-session='Y3']")
+    expect(page.locator("#archive-defects tbody")).to_contain_text("板厚不足")
+    expect(page.locator("#archive-sessions tr[data-session='Y3']")).to_contain_text("G30 上行")
+    expect(page.locator("#archive-events tbody tr").first).to_be_visible()
+    assert_chinese(page.locator("[data-pane='archive']"), "G30")
+
+    # And nothing of the English catalogue on any of them.
+    english = english_fragments()
+    operator = backend.accounts["operator"].name
+    for tab in ("condition", "defects", "alarms", "audit", "archive"):
+        open_tab(page, tab)
+        shown = page.evaluate(PAGE_TEXT).replace(operator, "")
+        assert sorted(f for f in english if f in shown) == [], tab
 
 
 ROBOT_ROUTE = {

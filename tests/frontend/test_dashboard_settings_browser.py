@@ -6,43 +6,16 @@ refusal told in the page's language from its ``reason_code``, the robot's words 
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect
 
 from tests.utils.dashboard_page import dashboard_page
+from tests.utils.page_language import PAGE_TEXT, english_fragments
 
 pytestmark = pytest.mark.browser
 
 CARD = "article.robot-card[data-robot='sim-1']"
-I18N = Path(__file__).resolve().parents[2] / "frontend" / "src" / "i18n"
-ENTRY = re.compile(r'^\s*"([\w.]+)": "((?:[^"\\]|\\.)*)",\s*$', re.M)
-
-
-def catalogue(name: str) -> dict[str, str]:
-    return {k: v.replace('\\"', '"') for k, v in ENTRY.findall((I18N / name).read_text("utf-8"))}
-
-
-def english_fragments() -> set[str]:
-    """Pieces of the English catalogue that no 中文 string contains: words between the
-    placeholders, with at least one word of four letters (units and acronyms may stay)."""
-    en, zh = catalogue("en.ts"), catalogue("zh.ts")
-    assert len(en) > 250 and en.keys() == zh.keys()
-    chinese = "\n".join(zh.values())
-    pieces = {p.strip() for text in en.values() for p in re.split(r"\{\w+\}", text)}
-    return {p for p in pieces if re.search(r"[A-Za-z]{4}", p) and p not in chinese}
-
-
-# Everything the page shows, and its tooltips and placeholders, less the robots' own words
-# (event messages, the robot's text beside a refusal): those are the robot's, in English.
-PAGE_TEXT = """() => {
-  const page = document.body.cloneNode(true);
-  for (const el of page.querySelectorAll('.msg, [lang="en"], script')) el.remove();
-  const attributes = [...page.querySelectorAll('[title], [placeholder], [aria-label]')].flatMap(
-    (el) => ['title', 'placeholder', 'aria-label'].map((a) => el.getAttribute(a) ?? ''));
-  return [page.textContent, document.title, ...attributes].join('\\n');
-}"""
 
 
 def field(page, name: str):
