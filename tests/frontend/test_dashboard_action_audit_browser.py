@@ -10,7 +10,7 @@ from playwright.sync_api import expect
 
 from tests.utils.backend_process import BackendProcess
 from tests.utils.dashboard_page import dashboard_page, sign_in
-from tests.utils.i18n_catalogue import PAGE_TEXT, english_fragments
+from tests.utils.page_language import PAGE_TEXT, english_fragments
 
 pytestmark = pytest.mark.browser
 

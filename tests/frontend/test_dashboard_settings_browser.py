@@ -11,7 +11,7 @@ import pytest
 from playwright.sync_api import expect
 
 from tests.utils.dashboard_page import dashboard_page
-from tests.utils.i18n_catalogue import PAGE_TEXT, english_fragments
+from tests.utils.page_language import PAGE_TEXT, english_fragments
 
 pytestmark = pytest.mark.browser
 
