@@ -546,3 +546,24 @@ class ActionAudit(Base):
     target: Mapped[str | None]
     outcome: Mapped[str] = mapped_column(String(16))
     detail: Mapped[str | None] = mapped_column(Text)
+
+
+class RegisteredRobot(Base):
+    """A robot an admin added to the console (:mod:`inspection_db.robot_register`).
+
+    Only the register entry: the robot's archive (``robots``, sessions, records) is keyed by
+    the same id but does not depend on this row, so removing a robot keeps its history.
+    ``token`` is the robot's bearer token, which the console must send in clear: it is
+    stored as the deployment's ``GUARDRAIL_ROBOTS`` holds it, and never read back out
+    through the API (only :func:`~inspection_db.robot_register.token_hint`).
+    """
+
+    __tablename__ = "robot_register"
+    robot_id: Mapped[str] = mapped_column(primary_key=True)
+    url: Mapped[str] = mapped_column(String(2048))
+    token: Mapped[str] = mapped_column(Text)
+    enabled: Mapped[bool]
+    added_by: Mapped[str]
+    added_at: Mapped[datetime]
+    updated_by: Mapped[str]
+    updated_at: Mapped[datetime]
