@@ -27,6 +27,7 @@ from backend.estop_gate import EStopGate
 from backend.fleet import Fleet
 from backend.live_hub import LiveHub
 from backend.method_not_allowed import answer_wrong_methods
+from backend.robot_register import RobotRegister
 from backend.routes import (
     alarms,
     api_docs,
@@ -38,6 +39,7 @@ from backend.routes import (
     estop,
     health,
     live,
+    robot_register,
     robots,
     scene_replay,
     session_exports,
@@ -75,6 +77,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.archive = archive
         app.state.accounts = Accounts(archive, settings)
         await app.state.accounts.restore_throttles()
+        app.state.robot_register = RobotRegister(archive, fleet, app.state.accounts)
+        registered = await app.state.robot_register.load()
         app.state.estop_gate = EStopGate(anonymous=settings.anonymous_estop)
         app.state.hub = hub
         app.state.fleet = fleet
@@ -82,7 +86,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.scene = scene
         await board.start()
         fleet.start()
-        log.info("backend up with %d robot(s), archive %s", len(fleet.links), archive.dialect)
+        log.info(
+            "backend up with %d robot(s) (%d from the register), archive %s",
+            len(fleet.links), registered, archive.dialect,
+        )  # fmt: skip
         try:
             yield
         finally:
@@ -101,8 +108,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         openapi_url=None,
     )
     routers = (
-        health, auth, users, robots, estop, live, sessions, session_exports, defects, assets,
-        condition, alarms, audit, scene_replay, viser_proxy, api_docs,
+        health, auth, users, robots, robot_register, estop, live, sessions, session_exports,
+        defects, assets, condition, alarms, audit, scene_replay, viser_proxy, api_docs,
     )  # fmt: skip
     for module in routers:
         app.include_router(module.router)

@@ -101,6 +101,14 @@ CASES: dict[tuple[str, str], tuple[str, dict | None, str]] = {
     ("PATCH", "/api/users/{name}"): ("/api/users/nobody", {"enabled": False}, "admin"),
     ("GET", "/api/users/{name}/tokens"): ("/api/users/test-viewer/tokens", None, "admin"),
     ("POST", "/api/users/{name}/tokens"): ("/api/users/nobody/tokens", {"label": "x"}, "admin"),
+    ("GET", "/api/fleet/robots"): ("/api/fleet/robots", None, "admin"),
+    ("POST", "/api/fleet/robots"): ("/api/fleet/robots", {"robot_id": "R 9"}, "admin"),
+    ("PATCH", "/api/fleet/robots/{robot_id}"): (
+        "/api/fleet/robots/R9",
+        {"enabled": False},
+        "admin",
+    ),
+    ("DELETE", "/api/fleet/robots/{robot_id}"): ("/api/fleet/robots/R9", None, "admin"),
     ("GET", "/api/robots"): ("/api/robots", None, "viewer"),
     ("GET", "/api/robots/{robot_id}"): ("/api/robots/R9", None, "viewer"),
     ("POST", "/api/robots/{robot_id}/commands"): (

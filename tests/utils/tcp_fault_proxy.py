@@ -42,6 +42,12 @@ class TcpFaultProxy:
     def url(self) -> str:
         return f"http://127.0.0.1:{self.port}"
 
+    @property
+    def open_sockets(self) -> int:
+        """Sockets of the proxy still open, two per connection: 0 once both peers closed
+        every connection (a console that let go of the robot)."""
+        return len(self._writers)
+
     def __enter__(self) -> Self:
         self._thread.start()
         sock = socket.socket()
