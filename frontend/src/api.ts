@@ -78,6 +78,8 @@ async function request<T>(method: string, path: string, body?: unknown): Promise
 export const api = {
   get: <T>(path: string) => request<T>("GET", path),
   post: <T>(path: string, body: unknown) => request<T>("POST", path, body),
+  patch: <T>(path: string, body: unknown) => request<T>("PATCH", path, body),
+  delete: <T>(path: string) => request<T>("DELETE", path),
   command: (robotId: string, body: CommandBody) =>
     request<CommandReply>("POST", `/api/robots/${encodeURIComponent(robotId)}/commands`, body),
 };

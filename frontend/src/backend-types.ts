@@ -41,6 +41,8 @@ export type LiveFrame =
   | { type: "snapshot"; robots: RobotStatus[]; alarms?: AlarmRow[]; alarms_next?: number | null }
   /** A shared alarm raised, repeated, acknowledged or cleared (backend/alarm_board.py). */
   | { type: "alarm"; alarm: AlarmRow }
+  /** The robots linked now, after an admin added, changed or removed one (backend/fleet.py). */
+  | { type: "fleet"; robots: RobotStatus[] }
   | { type: "telemetry"; robot_id: string; t: string; data: Telemetry }
   /** A robot's event, or (`source: "console"`, `seq` 0) one the console raised about it;
    * a console event with a `key` is updated by a later frame with the same key. */
@@ -213,4 +215,24 @@ export interface TelemetryBucket {
   samples: number;
   minimum: Record<string, number | null>;
   maximum: Record<string, number | null>;
+}
+
+/** One robot of `GET /api/fleet/robots`: the deployment's (read-only) or the register's.
+ * The token itself is never sent: `token_set` and its last two characters only. */
+export interface RegisterEntry {
+  robot_id: string;
+  url: string;
+  source: "deployment" | "register";
+  enabled: boolean;
+  token_set: boolean;
+  token_hint: string | null;
+  added_by: string | null;
+  added_at: string | null;
+  updated_by: string | null;
+  updated_at: string | null;
+  /** A register entry whose id the deployment also lists: the deployment's is linked. */
+  shadowed: boolean;
+  linked: boolean;
+  connected: boolean;
+  link_state: LinkState | null;
 }

@@ -105,6 +105,13 @@ class Store {
         this.alarms = new Map((frame.alarms ?? []).map((a) => [a.id, a]));
         for (const r of frame.robots) if (r.telemetry) this.remember(r.robot_id, r.telemetry);
         break;
+      case "fleet": {
+        // An admin changed the fleet: robots no longer linked leave the live view.
+        this.robots = new Map(frame.robots.map((r) => [r.robot_id, r]));
+        for (const id of [...this.history.keys()]) if (!this.robots.has(id)) this.history.delete(id);
+        for (const id of [...this.receivedAt.keys()]) if (!this.robots.has(id)) this.receivedAt.delete(id);
+        break;
+      }
       case "telemetry": {
         const robot = this.ensure(frame.robot_id);
         robot.telemetry = frame.data;
