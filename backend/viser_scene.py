@@ -12,7 +12,8 @@ The backend starts one :class:`SceneView` on its own port and feeds it every liv
   panel; a robot with no session yet stands on a straight stand-in road.
 - **Live poses** (:mod:`backend.viser_robots`): each frame moves robot, leader and the
   tracking triangle in one ``atomic()`` group; colour by mode; a silent link greys the
-  robot (``stale``, then ``lost``) until its next frame.
+  robot (``stale``, then ``lost``) until its next frame; a robot an admin disabled or
+  removed (a ``fleet`` frame without it) leaves the view.
 - **Defects** (:mod:`backend.viser_defects`), refreshed when a session is placed and,
   debounced, after a failing reading; **replay** (:mod:`backend.viser_replay`).
 - **Camera**: free, or following the robot picked in the panel (or clicked in the scene);
@@ -205,6 +206,10 @@ class SceneView:
                 state = frame.get("link_state") if frame.get("connected") else "lost"
                 if state in LINK_LOOKS:
                     self.show_link_state(frame["robot_id"], state)
+            elif kind == "fleet":  # an admin disabled or removed robots: they leave the view
+                linked = {robot["robot_id"] for robot in frame["robots"]}
+                for robot_id in set(self.robot_ids) - linked:
+                    self.remove(robot_id)
         except Exception:  # the view is best effort; the archive and dashboard have the data
             log.warning("3D view skipped a %s frame", frame.get("type"), exc_info=True)
 

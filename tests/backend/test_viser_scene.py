@@ -233,6 +233,15 @@ def test_a_robot_gone_silent_shows_stale_then_lost_until_telemetry_returns(scene
     assert live["label"].startswith("quiet · tracking")
 
 
+def test_a_robot_the_fleet_no_longer_links_leaves_the_view(scene):
+    show(scene, "unlinked", mode="tracking")
+    show(scene, "linked", mode="tracking")
+    others = [{"robot_id": r} for r in scene.robot_ids if r != "unlinked"]
+    scene.on_frame({"type": "fleet", "robots": others})
+    assert "unlinked" not in scene.robot_ids and "linked" in scene.robot_ids
+    assert show(scene, "unlinked", mode="tracking")["label"].startswith("unlinked · tracking")
+
+
 def test_what_viser_keeps_for_late_browsers_stays_bounded(scene):
     """A removed node's name stays in Viser's replay buffer: redraws must reuse names."""
     show(scene, "r-up")
