@@ -12,6 +12,7 @@ import pytest
 import inspection_db as db
 from tests.utils.backend_process import BackendProcess, free_port
 from tests.utils.console import ROUTE, command, wait_for
+from tests.utils.postgres import fresh_schema_url
 from tests.utils.robot_process import RobotProcess
 from tests.utils.tcp_fault_proxy import TcpFaultProxy
 
@@ -36,14 +37,29 @@ def proxy(robot):
 
 
 @pytest.fixture(scope="module")
-def backend(tmp_path_factory, robot):
+def archive_url(request, tmp_path_factory):
+    if request.param == "sqlite":
+        yield f"sqlite:///{tmp_path_factory.mktemp('register-archive') / 'archive.sqlite'}"
+        return
+    with fresh_schema_url("register") as url:
+        yield url
+
+
+@pytest.fixture(scope="module")
+def backend(tmp_path_factory, robot, archive_url):
     workdir = tmp_path_factory.mktemp("register")
     deployed = [{"robot_id": DEPLOYED, "url": f"http://127.0.0.1:{free_port()}",
                  "token": DEPLOYED_TOKEN}]  # fmt: skip
-    with BackendProcess(workdir, robots=deployed) as proc:
+    with BackendProcess(workdir, robots=deployed, database_url=archive_url) as proc:
         proc.robot_tokens.add(robot.token)  # the added robot's token: never in the log either
         yield proc
         assert proc.secrets_in_log() == []
+
+
+def pytest_generate_tests(metafunc):
+    if "archive_url" in metafunc.fixturenames:
+        engines = ["sqlite", pytest.param("postgresql", marks=pytest.mark.postgres)]
+        metafunc.parametrize("archive_url", engines, indirect=True, scope="module")
 
 
 class Answers:
@@ -244,3 +260,22 @@ def test_only_an_admin_changes_the_register_and_every_change_is_audited(api, bac
     ]
     details = " ".join(a.detail or "" for a in rows)
     assert "token set" in details and "r11-token" not in details
+
+
+def test_a_register_robot_the_deployment_lists_too_is_the_deployments(api, backend, tmp_path):
+    """Added at the console, then declared in the deployment: the deployment's URL is linked
+    and the register entry is shown shadowed until an admin removes it."""
+    new = {"robot_id": "R12", "url": "http://127.0.0.1:9", "token": "r12-token-long"}
+    assert api("POST", REGISTER, json=new).status_code == 201
+    deployed = [{"robot_id": "R12", "url": "http://127.0.0.1:10", "token": "r12-deployed-tok"}]
+    with BackendProcess(tmp_path, robots=deployed, database_url=backend.database_url) as other:
+        later = Answers(other)
+        listed = [e for e in later("GET", REGISTER).json()["data"] if e["robot_id"] == "R12"]
+        assert [(e["source"], e["url"], e["shadowed"], e["linked"]) for e in listed] == [
+            ("deployment", "http://127.0.0.1:10", False, True),
+            ("register", "http://127.0.0.1:9", True, False),
+        ]
+        assert later("GET", "/api/robots/R12", role="viewer").json()["url"] == "http://127.0.0.1:10"
+        assert "register entry R12 not linked: GUARDRAIL_ROBOTS holds that id" in other.log()
+        assert later.holding("r12-token-long") == [] and other.secrets_in_log() == []
+    assert api("DELETE", f"{REGISTER}/R12").status_code == 200
