@@ -27,6 +27,7 @@ from backend.estop_gate import EStopGate
 from backend.fleet import Fleet
 from backend.live_hub import LiveHub
 from backend.person import Person, may
+from backend.robot_register import RobotRegister
 from backend.settings import Settings
 
 __all__ = [
@@ -43,6 +44,7 @@ __all__ = [
     "HubDep",
     "Operator",
     "Public",
+    "RobotRegisterDep",
     "SettingsDep",
     "Viewer",
     "ViewerRequired",
@@ -75,11 +77,16 @@ def _accounts(conn: HTTPConnection) -> Accounts:
     return conn.app.state.accounts
 
 
+def _robot_register(conn: HTTPConnection) -> RobotRegister:
+    return conn.app.state.robot_register
+
+
 SettingsDep = Annotated[Settings, Depends(_settings)]
 FleetDep = Annotated[Fleet, Depends(_fleet)]
 ArchiveDep = Annotated[Archive, Depends(_archive)]
 HubDep = Annotated[LiveHub, Depends(_hub)]
 AccountsDep = Annotated[Accounts, Depends(_accounts)]
+RobotRegisterDep = Annotated[RobotRegister, Depends(_robot_register)]
 
 
 class HandshakeRefused(Exception):

@@ -113,6 +113,12 @@ class RobotRegister:
             await self._fleet.close(robot_id)
         return row
 
+    async def refused(self, actor: Person, action: str, robot_id: str, detail: str) -> None:
+        """Audit a change refused before it reached the register (a body of the wrong form)."""
+        await self._accounts.audit(
+            actor, action, "refused", actor.source, target=f"robot {robot_id}"[:64], detail=detail
+        )
+
     def _not_the_deployments(self, robot_id: str) -> None:
         if robot_id in self._fleet.deployment:
             raise db.Conflict(

@@ -5,19 +5,22 @@ marked ``"source": "deployment"`` and read-only. It holds robot URLs and who set
 so it is for admins; viewers see the linked robots' live status at ``GET /api/robots``.
 No answer carries a robot's token: ``token_set`` and its last two characters
 (``token_hint``) only; a token is set by ``POST`` or ``PATCH`` and never read back.
+The register's refusals are the archive's errors, answered by the app (422 naming the
+field, 404, 409: :mod:`backend.archive_errors`).
 """
 
 from __future__ import annotations
 
 from typing import Annotated, Any, TypeVar
 
-from fastapi import APIRouter, Body, Depends, HTTPException, status
-from fastapi.requests import HTTPConnection
+from fastapi import APIRouter, Body, HTTPException, status
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 import inspection_db as db
 from backend.deps import Admin, FleetDep
+from backend.deps import RobotRegisterDep as RegisterDep
 from backend.fleet import Fleet
+from backend.person import Person
 from backend.robot_register import RobotRegister
 from robot_api import describe_validation_error
 
@@ -26,12 +29,7 @@ router = APIRouter(prefix="/api/fleet/robots", tags=["robots"])
 __all__ = ["router"]
 
 
-def _register(conn: HTTPConnection) -> RobotRegister:
-    return conn.app.state.robot_register
-
-
 M = TypeVar("M", bound=BaseModel)
-RegisterDep = Annotated[RobotRegister, Depends(_register)]
 
 
 class NewRobot(BaseModel):
@@ -54,8 +52,9 @@ class RobotChange(BaseModel):
     enabled: bool | None = None
 
 
-def _link(fleet: Fleet, robot_id: str) -> dict[str, Any]:
-    link = fleet.links.get(robot_id)
+def _link(fleet: Fleet, robot_id: str, *, shadowed: bool = False) -> dict[str, Any]:
+    """The link's state; none for a shadowed entry (the deployment's robot holds the id)."""
+    link = None if shadowed else fleet.links.get(robot_id)
     if link is None:
         return {"linked": False, "connected": False, "link_state": None}
     return {
@@ -79,7 +78,7 @@ def public_entry(row: db.RegisteredRobotRow, fleet: Fleet) -> dict[str, Any]:
         "updated_by": row.updated_by,
         "updated_at": row.updated_at.isoformat(),
         "shadowed": shadowed,
-    } | (_link(fleet, row.robot_id) if not shadowed else _link(fleet, ""))
+    } | _link(fleet, row.robot_id, shadowed=shadowed)
 
 
 def _deployment_entry(robot_id: str, url: str, fleet: Fleet) -> dict[str, Any]:
@@ -98,21 +97,25 @@ def _deployment_entry(robot_id: str, url: str, fleet: Fleet) -> dict[str, Any]:
     } | _link(fleet, robot_id)
 
 
-def _parsed(model: type[M], body: dict[str, Any]) -> M:
-    """The body as ``model``; a 422 names each bad field and never repeats what was sent
-    (FastAPI's own 422 quotes the input, a token with it)."""
+async def _parsed(
+    model: type[M],
+    body: dict[str, Any],
+    register: RobotRegister,
+    who: Person,
+    action: str,
+    robot_id: object,
+) -> M:
+    """The body as ``model``; else a 422 that names each bad field and never repeats what
+    was sent (FastAPI's own 422 quotes the input, a token with it), audited as refused."""
     try:
         return model.model_validate(body)
     except ValidationError as exc:
-        raise HTTPException(422, describe_validation_error(exc)) from None
+        detail = describe_validation_error(exc)
+        await register.refused(who, action, str(robot_id)[:64], detail)
+        raise HTTPException(422, detail) from None
 
 
 Json = Annotated[dict[str, Any], Body()]
-
-
-def _answer(exc: db.ArchiveError) -> HTTPException:
-    code = {db.NotFound: 404, db.Conflict: 409}.get(type(exc), 422)
-    return HTTPException(code, str(exc))
 
 
 @router.get("")
@@ -127,11 +130,8 @@ async def list_register(_admin: Admin, register: RegisterDep, fleet: FleetDep) -
 async def add_robot(body: Json, admin: Admin, register: RegisterDep, fleet: FleetDep) -> dict:
     """A :class:`NewRobot`. An enabled robot's link opens at once: it shows on the
     dashboards and connects."""
-    new = _parsed(NewRobot, body)
-    try:
-        row = await register.add(admin, new.robot_id, new.url, new.token, new.enabled)
-    except db.ArchiveError as exc:
-        raise _answer(exc) from exc
+    new = await _parsed(NewRobot, body, register, admin, "robot_added", body.get("robot_id"))
+    row = await register.add(admin, new.robot_id, new.url, new.token, new.enabled)
     return public_entry(row, fleet)
 
 
@@ -141,13 +141,10 @@ async def change_robot(
 ) -> dict[str, Any]:
     """A :class:`RobotChange`. Disabling closes the link; a new URL or token reopens it;
     enabling opens it."""
-    change = _parsed(RobotChange, body)
-    try:
-        row = await register.change(
-            admin, robot_id, url=change.url, token=change.token, enabled=change.enabled
-        )
-    except db.ArchiveError as exc:
-        raise _answer(exc) from exc
+    change = await _parsed(RobotChange, body, register, admin, "robot_changed", robot_id)
+    row = await register.change(
+        admin, robot_id, url=change.url, token=change.token, enabled=change.enabled
+    )
     return public_entry(row, fleet)
 
 
@@ -156,8 +153,5 @@ async def remove_robot(
     robot_id: str, admin: Admin, register: RegisterDep, fleet: FleetDep
 ) -> dict[str, Any]:
     """The register entry goes and the link closes; the robot's archive stays."""
-    try:
-        row = await register.remove(admin, robot_id)
-    except db.ArchiveError as exc:
-        raise _answer(exc) from exc
+    row = await register.remove(admin, robot_id)
     return public_entry(row, fleet) | {"removed": True}

@@ -246,6 +246,7 @@ def test_only_an_admin_changes_the_register_and_every_change_is_audited(api, bac
     assert entry(api, "R11") is None
     assert api("POST", REGISTER, json=new | {"enabled": False}).status_code == 201
     assert api("POST", REGISTER, json=new).status_code == 409
+    assert api("PATCH", f"{REGISTER}/R11", json={"enabled": "sometimes"}).status_code == 422
     assert api("PATCH", f"{REGISTER}/R11", json={"token": "r11-token-new!"}).status_code == 200
     assert api("DELETE", f"{REGISTER}/R11").status_code == 200
     rows = [a for a in actions(backend, "robot_added") + actions(backend, "robot_changed")
@@ -256,10 +257,12 @@ def test_only_an_admin_changes_the_register_and_every_change_is_audited(api, bac
         ("robot_added", "ok", *admin),
         ("robot_added", "refused", *admin),
         ("robot_changed", "ok", *admin),
+        ("robot_changed", "refused", *admin),
         ("robot_removed", "ok", *admin),
     ]
     details = " ".join(a.detail or "" for a in rows)
-    assert "token set" in details and "r11-token" not in details
+    assert "token set" in details and "enabled: Input should be a valid boolean" in details
+    assert "r11-token" not in details
 
 
 def test_a_register_robot_the_deployment_lists_too_is_the_deployments(api, backend, tmp_path):
