@@ -39,7 +39,7 @@ class NewRobot(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot_id: str
     url: str
-    token: Annotated[str, Field(repr=False)]
+    token: Annotated[str, Field(repr=False, json_schema_extra={"writeOnly": True})]
     enabled: bool = True
 
 
@@ -48,7 +48,7 @@ class RobotChange(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     url: str | None = None
-    token: Annotated[str | None, Field(repr=False)] = None
+    token: Annotated[str | None, Field(repr=False, json_schema_extra={"writeOnly": True})] = None
     enabled: bool | None = None
 
 
@@ -118,6 +118,12 @@ async def _parsed(
 Json = Annotated[dict[str, Any], Body()]
 
 
+def _documented(model: type[BaseModel]) -> dict[str, Any]:
+    """The body's schema for the OpenAPI document (the route reads the body itself)."""
+    schema = model.model_json_schema()
+    return {"requestBody": {"required": True, "content": {"application/json": {"schema": schema}}}}
+
+
 @router.get("")
 async def list_register(_admin: Admin, register: RegisterDep, fleet: FleetDep) -> dict:
     """The deployment's robots, then the register's, each with its link's state."""
@@ -126,7 +132,7 @@ async def list_register(_admin: Admin, register: RegisterDep, fleet: FleetDep) -
     return {"data": data, "count": len(data)}
 
 
-@router.post("", status_code=status.HTTP_201_CREATED)
+@router.post("", status_code=status.HTTP_201_CREATED, openapi_extra=_documented(NewRobot))
 async def add_robot(body: Json, admin: Admin, register: RegisterDep, fleet: FleetDep) -> dict:
     """A :class:`NewRobot`. An enabled robot's link opens at once: it shows on the
     dashboards and connects."""
@@ -135,7 +141,7 @@ async def add_robot(body: Json, admin: Admin, register: RegisterDep, fleet: Flee
     return public_entry(row, fleet)
 
 
-@router.patch("/{robot_id}")
+@router.patch("/{robot_id}", openapi_extra=_documented(RobotChange))
 async def change_robot(
     robot_id: str, body: Json, admin: Admin, register: RegisterDep, fleet: FleetDep
 ) -> dict[str, Any]:
