@@ -55,12 +55,27 @@ def table(app: FastAPI) -> dict[tuple[str, str], str]:
     return found
 
 
-def test_every_route_of_the_console_declares_exactly_one_role():
-    assert undeclared(create_app(Settings())) == []
+@pytest.fixture(scope="module")
+def dist(tmp_path_factory) -> Settings:
+    """Settings of the app as deployed, with a built dashboard whether or not this checkout
+    has built one (unbuilt, a placeholder page answers ``/`` instead of the static mount)."""
+    built = tmp_path_factory.mktemp("dist")
+    (built / "index.html").write_text("<!doctype html><title>dashboard</title>")
+    return Settings(frontend_dist=built)
 
 
-def test_a_route_without_a_role_is_found():
-    app = create_app(Settings())
+def test_every_route_of_the_console_declares_exactly_one_role(dist):
+    assert undeclared(create_app(dist)) == []
+
+
+def test_the_placeholder_of_an_unbuilt_dashboard_is_public_and_declared(tmp_path):
+    app = create_app(Settings(frontend_dist=tmp_path))
+    assert undeclared(app) == []
+    assert table(app)[("GET", "/")] == "public"
+
+
+def test_a_route_without_a_role_is_found(dist):
+    app = create_app(dist)
 
     @app.get("/api/forgotten")
     def forgotten() -> dict:
@@ -73,8 +88,8 @@ def test_a_route_without_a_role_is_found():
     assert undeclared(app) == ["['GET'] /api/forgotten"]
 
 
-def test_only_health_readiness_sign_in_and_the_estops_answer_without_a_sign_in():
-    roles = table(create_app(Settings()))
+def test_only_health_readiness_sign_in_and_the_estops_answer_without_a_sign_in(dist):
+    roles = table(create_app(dist))
     assert {key for key, role in roles.items() if role in ANYONE} == {
         ("GET", "/api/health"),
         ("GET", "/api/ready"),
@@ -204,8 +219,8 @@ CASES: dict[tuple[str, str], tuple[str, dict | None, str]] = {
 }
 
 
-def test_the_matrix_covers_every_route_with_its_declared_role():
-    roles = table(create_app(Settings()))
+def test_the_matrix_covers_every_route_with_its_declared_role(dist):
+    roles = table(create_app(dist))
     assert set(CASES) == set(roles)
     for key, (_path, _body, least) in CASES.items():
         # A command needs an operator; its e-stop, anybody (tests/backend/test_auth_routes.py).
