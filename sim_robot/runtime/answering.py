@@ -49,7 +49,7 @@ async def answer_command(
     """
     rt, started = runtime, asyncio.get_running_loop().time()
     if command.type == "estop":
-        ack = await asyncio.to_thread(rt.handle, command)
+        ack = await asyncio.to_thread(_estop_and_tell, rt, command)
         loop.wake()
         return ack
     prepared: object | None = None
@@ -83,3 +83,12 @@ async def answer_command(
             )
             return await asyncio.to_thread(rt.refuse_busy, command, waited)
         return await waiting  # running: its answer comes when it is done
+
+
+def _estop_and_tell(runtime: RobotRuntime, command: Command) -> Ack:
+    """The e-stop, then, if it was accepted, a telemetry frame of its own at once, beside the
+    rate's: the console sees the latch and the cut now, not up to a period later."""
+    ack = runtime.handle(command)
+    if ack.status == "accepted":
+        runtime.hub.publish_live(runtime.telemetry().model_dump_json())
+    return ack

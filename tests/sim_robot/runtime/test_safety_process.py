@@ -175,3 +175,20 @@ def test_an_estop_during_a_long_start_session_latches_at_once_and_nothing_moves(
             again = client.command("start_session", session_id="s-after", route=LONGEST_ROUTE)
             assert again.reason_code == "estop_latched"
         assert not [line for line in robot.log_lines() if line.get("status") == 500]
+
+
+def test_an_accepted_estop_sends_its_telemetry_frame_at_once_not_at_the_rates_next(tmp_path):
+    """At 1 Hz the next frame of the rate is up to 1 s away; the e-stop's own frame is stamped
+    on the latching thread right after the ack (both on the robot's clock)."""
+    with RobotProcess(tmp_path) as robot:
+        client = RobotClient(robot.url, robot.token)
+        assert client.command("set_params", params={"telemetry_hz": 1.0}).status == "accepted"
+        with client.stream() as stream:
+            stream.telemetry_where(lambda p: True)
+            stream.telemetry_where(lambda p: True)  # frames at the new rate
+            ack = client.command("estop", reason="test")
+            assert ack.status == "accepted"
+            frame = stream.telemetry_where(lambda p: p.estop_latched)
+        client.close()
+    assert 0.0 <= (frame.t - ack.t).total_seconds() < 0.25, (ack.t, frame.t)
+    assert frame.payload.motor_current_a == 0.0
