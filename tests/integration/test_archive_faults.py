@@ -13,14 +13,13 @@ import json
 import random
 import time
 
-import httpx
 import pytest
 from sqlalchemy import create_engine, text
 
 import inspection_db as db
-from tests.integration.test_backend_crash import archived_seqs, robot_last_seq
 from tests.utils.backend_process import BackendProcess
-from tests.utils.console import ROUTE, command, robot_status, wait_for
+from tests.utils.console import robot_status
+from tests.utils.fault_session import robot_last_seq, start_session, stop_and_catch_up
 from tests.utils.private_postgres import PrivatePostgres
 from tests.utils.robot_process import RobotProcess
 from tests.utils.sqlite_lock import SqliteWriteLock
@@ -34,42 +33,6 @@ TRACK_GAP_MAX_S = 6
 faults no two kept frames of the session may lie further apart than this (at ×10 the robot's
 frames come 1–2 s of its clock apart, a little more on a loaded machine; a hold's dropped
 frames made gaps of 124 and 178 s before the archive's frames were kept for later)."""
-
-
-def _start(backend: BackendProcess, robot: RobotProcess) -> tuple[str, str]:
-    """Start a session once the link is up; its id and the robot's boot."""
-    wait_for(lambda: robot_status(backend)["connected"], what="robot link")
-    reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
-    assert reply.json()["ack"]["status"] == "accepted", reply.text
-    boot_id = httpx.get(f"{robot.url}/v1/info", headers=robot.headers).json()["boot_id"]
-    wait_for(
-        lambda: len(archived_seqs(backend.database_url, "R1", boot_id)) >= 10,
-        what="first records archived",
-        timeout_s=60,
-    )
-    return reply.json()["session_id"], boot_id
-
-
-def _stop_and_catch_up(backend: BackendProcess, robot: RobotProcess, boot_id: str) -> int:
-    """Stop the robot, wait until it is idle and the archive holds its last seq; that seq."""
-    wait_for(lambda: robot_status(backend)["connected"], what="link after the faults")
-    wait_for(
-        lambda: command(backend, {"type": "stop"}).json()["ack"]["status"] == "accepted",
-        what="stop accepted",
-        timeout_s=60,
-    )
-    wait_for(
-        lambda: (robot_status(backend)["telemetry"] or {}).get("mode") == "idle",
-        what="robot idle after stop",
-        timeout_s=60,
-    )
-    last = robot_last_seq(robot)
-    wait_for(
-        lambda: len(archived_seqs(backend.database_url, "R1", boot_id)) >= last,
-        what="archive caught up with the robot",
-        timeout_s=90,
-    )
-    return last
 
 
 def _archive_rows(database_url: str, sql: str, **params: object) -> list[tuple]:
@@ -115,7 +78,7 @@ def test_sqlite_write_lock_held_past_the_busy_timeout_holds_ingest_and_loses_not
         with BackendProcess(tmp_path / "backend", robots=robots) as backend:
             pid = backend.proc.pid
             path = backend.database_url.removeprefix("sqlite:///")
-            session_id, boot_id = _start(backend, robot)
+            session_id, boot_id = start_session(backend, robot, archived_first=10)
             for mode in holds:
                 time.sleep(rng.uniform(0.5, 2.0))  # a random moment of the session
                 hold_s = BUSY_TIMEOUT_S + rng.uniform(1.5, 3.5)
@@ -124,8 +87,7 @@ def test_sqlite_write_lock_held_past_the_busy_timeout_holds_ingest_and_loses_not
                     time.sleep(hold_s)
                     assert robot_last_seq(robot) > emitted, "the robot went on emitting"
                     assert robot_status(backend)["connected"], "the link is not dropped"
-            last = _stop_and_catch_up(backend, robot, boot_id)
-            seqs = archived_seqs(backend.database_url, "R1", boot_id)
+            last, seqs = stop_and_catch_up(backend, robot, boot_id)
             assert backend.proc.poll() is None and backend.proc.pid == pid
             gaps = _track_gaps(backend.database_url, session_id)
             held = _held_events(backend.database_url)
@@ -153,12 +115,11 @@ def test_postgresql_restarted_and_crashed_under_ingest_loses_nothing(tmp_path):
         robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
         with BackendProcess(tmp_path / "backend", robots=robots, database_url=pg.url) as backend:
             pid = backend.proc.pid
-            session_id, boot_id = _start(backend, robot)
+            session_id, boot_id = start_session(backend, robot, archived_first=10)
             for mode in modes:
                 time.sleep(rng.uniform(0.5, 3.0))  # mid-batch, between batches, whenever
                 pg.restart(mode, down_s=rng.uniform(0.0, 2.0))
-            last = _stop_and_catch_up(backend, robot, boot_id)
-            seqs = archived_seqs(backend.database_url, "R1", boot_id)
+            last, seqs = stop_and_catch_up(backend, robot, boot_id)
             assert backend.proc.poll() is None and backend.proc.pid == pid, "no restart of its own"
             gaps = _track_gaps(backend.database_url, session_id)
             held = _held_events(backend.database_url)

@@ -9,11 +9,8 @@ from tests.utils.archives import ENGINES, archive_url
 from tests.utils.backend_process import BackendProcess
 from tests.utils.console import ROUTE, command, robot_status, wait_for
 from tests.utils.emissions import archived_seqs
+from tests.utils.fault_session import robot_last_seq, start_session, stop_and_catch_up
 from tests.utils.robot_process import RobotProcess
-
-
-def robot_last_seq(robot: RobotProcess) -> int:
-    return httpx.get(f"{robot.url}/v1/info", headers=robot.headers, timeout=5).json()["last_seq"]
 
 
 @pytest.fixture(params=ENGINES)
@@ -29,32 +26,14 @@ def test_archive_holds_every_robot_seq_once_after_backend_kill9(tmp_path, databa
             tmp_path / "backend", robots=robots, database_url=database_url
         ).start()
         try:
-            wait_for(lambda: robot_status(backend)["connected"], what="robot link")
-            reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
-            assert reply.json()["ack"]["status"] == "accepted", reply.text
-            boot_id = httpx.get(f"{robot.url}/v1/info", headers=robot.headers).json()["boot_id"]
-            wait_for(
-                lambda: len(archived_seqs(backend.database_url, "R1", boot_id)) >= 10,
-                what="first records archived",
-            )
+            _session_id, boot_id = start_session(backend, robot, archived_first=10)
 
             backend.kill9()
             before = robot_last_seq(robot)
             wait_for(lambda: robot_last_seq(robot) >= before + 5, what="records while down")
 
             backend.start()
-            wait_for(lambda: robot_status(backend)["connected"], what="link after restart")
-            assert command(backend, {"type": "stop"}).json()["ack"]["status"] == "accepted"
-            wait_for(
-                lambda: (robot_status(backend)["telemetry"] or {}).get("mode") == "idle",
-                what="robot idle after stop",
-            )
-            last = robot_last_seq(robot)
-            wait_for(
-                lambda: len(archived_seqs(backend.database_url, "R1", boot_id)) >= last,
-                what="archive caught up with the robot",
-            )
-            seqs = archived_seqs(backend.database_url, "R1", boot_id)
+            last, seqs = stop_and_catch_up(backend, robot, boot_id)
             assert seqs == list(range(1, last + 1))
         finally:
             backend.stop()

@@ -15,7 +15,6 @@ from datetime import datetime, timedelta
 
 import httpx
 
-from tests.integration.test_backend_crash import robot_last_seq
 from tests.utils.backend_process import BackendProcess
 from tests.utils.console import ROUTE, command, one_robot, robot_status, shared_alarms, wait_for
 from tests.utils.emissions import (
@@ -27,28 +26,12 @@ from tests.utils.emissions import (
     outbox_unacked,
     telemetry_by_boot,
 )
+from tests.utils.fault_session import start_session, stop_and_catch_up
 from tests.utils.robot_process import RobotProcess
 from tests.utils.tcp_fault_proxy import TcpFaultProxy
 
 FAULTS = ["cut", "stall", "slow"] * 3
 SEED = 22
-
-
-def _stopped_and_archived(backend, robot, boot_id: str) -> tuple[int, list[int]]:
-    """Once the stopped robot is idle and the archive has caught up: the robot's last seq
-    of the boot, and the seqs the archive holds of it."""
-    wait_for(
-        lambda: (robot_status(backend)["telemetry"] or {}).get("mode") == "idle",
-        what="robot idle after stop",
-        timeout_s=60,
-    )
-    last = robot_last_seq(robot)
-    wait_for(
-        lambda: len(archived_seqs(backend.database_url, "R1", boot_id)) >= last,
-        what="archive caught up with the robot",
-        timeout_s=60,
-    )
-    return last, archived_seqs(backend.database_url, "R1", boot_id)
 
 
 def test_cuts_stalls_and_slowness_of_the_link_lose_and_double_nothing(tmp_path):
@@ -59,10 +42,7 @@ def test_cuts_stalls_and_slowness_of_the_link_lose_and_double_nothing(tmp_path):
     ):
         robots = [{"robot_id": "R1", "url": proxy.url, "token": robot.token}]
         with BackendProcess(tmp_path / "backend", robots=robots) as backend:
-            wait_for(lambda: robot_status(backend)["connected"], what="robot link")
-            reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
-            assert reply.json()["ack"]["status"] == "accepted", reply.text
-            boot_id = httpx.get(f"{robot.url}/v1/info", headers=robot.headers).json()["boot_id"]
+            _session_id, boot_id = start_session(backend, robot)
             faults = rng.sample(FAULTS, len(FAULTS))
             for fault in faults:
                 time.sleep(rng.uniform(0.3, 2.0))  # a random moment of the session
@@ -72,12 +52,7 @@ def test_cuts_stalls_and_slowness_of_the_link_lose_and_double_nothing(tmp_path):
                     proxy.stall(rng.uniform(0.5, 2.5))  # under the robot's 60 s heartbeat
                 else:
                     proxy.slow(rng.uniform(0.01, 0.2), for_s=2.0)
-            wait_for(lambda: robot_status(backend)["connected"], what="link after the faults")
-            wait_for(
-                lambda: command(backend, {"type": "stop"}).json()["ack"]["status"] == "accepted",
-                what="stop accepted",
-            )
-            last, seqs = _stopped_and_archived(backend, robot, boot_id)
+            last, seqs = stop_and_catch_up(backend, robot, boot_id)
     assert proxy.connections > 1, "the console reconnected after the cuts"
     assert seqs == list(range(1, last + 1)), f"faults {faults}: lost or doubled"
 
@@ -88,18 +63,13 @@ def test_the_backend_killed_at_random_moments_loses_and_doubles_nothing(tmp_path
         robots = [{"robot_id": "R1", "url": robot.url, "token": robot.token}]
         backend = BackendProcess(tmp_path / "backend", robots=robots).start()
         try:
-            wait_for(lambda: robot_status(backend)["connected"], what="robot link")
-            reply = command(backend, {"type": "start_session", "scenario": "paper", "route": ROUTE})
-            assert reply.json()["ack"]["status"] == "accepted", reply.text
-            boot_id = httpx.get(f"{robot.url}/v1/info", headers=robot.headers).json()["boot_id"]
+            _session_id, boot_id = start_session(backend, robot)
             for _ in range(3):
                 time.sleep(rng.uniform(0.5, 3.0))  # mid-replay, mid-batch, whenever
                 backend.kill9()
                 time.sleep(rng.uniform(0.0, 1.5))
                 backend.start()
-            wait_for(lambda: robot_status(backend)["connected"], what="link after the kills")
-            assert command(backend, {"type": "stop"}).json()["ack"]["status"] == "accepted"
-            last, seqs = _stopped_and_archived(backend, robot, boot_id)
+            last, seqs = stop_and_catch_up(backend, robot, boot_id)
         finally:
             backend.stop()
     assert seqs == list(range(1, last + 1)), "lost or doubled across three kill -9s"
