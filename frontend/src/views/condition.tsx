@@ -144,7 +144,11 @@ export function ConditionView() {
               : t("condition.noSession")}
           </p>
         )}
-        <div id="condition-strip">{strip?.series.map((s) => <StripChart key={s.kind} series={s} />)}</div>
+        <div id="condition-strip">
+          {strip?.series.map((s) => (
+            <StripChart key={s.kind} series={s} stretch={[strip.chainage_min_m, strip.chainage_max_m]} />
+          ))}
+        </div>
       </section>
       {strip && (
         <div class="condition-lower">

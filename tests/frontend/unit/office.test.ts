@@ -48,6 +48,20 @@ test("the strip's columns are chainage, the readings, then one flat line per lim
   ]);
 });
 
+test("over a stretch, the limit lines run end to end and the ends carry no reading", () => {
+  const series = {
+    kind: "plate_thickness",
+    unit: "mm",
+    limits: [{ rule_id: "plate-fail", severity: "fail", test: "below", threshold: 3.6 }],
+    points: [{ asset_id: 1, chainage_m: 1208, n: 1, mean: 4.1, minimum: 4.1, maximum: 4.1 }],
+  };
+  assert.deepEqual(stripColumns(series, [1000, 1400]), [
+    [1000, 1208, 1400],
+    [null, 4.1, null],
+    [3.6, 3.6, 3.6],
+  ]);
+});
+
 test("a loss rate reads with its uncertainty, and not at all without enough data", () => {
   assert.equal(lossText({ status: "ok", loss_per_year: 10, uncertainty_per_year: 1.234 }, "um"), "10.00 ± 1.23 µm/yr");
   assert.equal(lossText({ status: "not enough data", loss_per_year: null, uncertainty_per_year: null }, "um"), null);

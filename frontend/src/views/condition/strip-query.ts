@@ -39,10 +39,14 @@ export function stripQueryOf(fields: Record<string, string>): StripQuery {
  * One kind's strip as uPlot's aligned columns: chainage, the readings' mean, then each limit
  * as a flat line at its threshold (one value per point, so the line spans the readings).
  */
-export function stripColumns(series: StripSeries): number[][] {
+export function stripColumns(series: StripSeries, stretch?: [number, number]): (number | null)[][] {
   const points = [...series.points].sort((a, b) => a.chainage_m - b.chainage_m);
-  const x = points.map((p) => p.chainage_m);
-  return [x, points.map((p) => p.mean), ...series.limits.map((l) => x.map(() => l.threshold))];
+  // The stretch's two ends carry no reading, only the limits, so each limit line runs the
+  // whole stretch asked for, not just between the first and the last reading.
+  const ends = stretch ?? [];
+  const x = [...ends.slice(0, 1), ...points.map((p) => p.chainage_m), ...ends.slice(1)];
+  const mean = [...ends.slice(0, 1).map(() => null), ...points.map((p) => p.mean), ...ends.slice(1).map(() => null)];
+  return [x, mean, ...series.limits.map((l) => x.map(() => l.threshold))];
 }
 
 /** A unit as people write it; a count has none. */
