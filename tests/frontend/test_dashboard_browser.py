@@ -102,6 +102,9 @@ def test_estop_reaches_every_robot_and_is_latched(page):
     alarms = page.locator("#alarms")
     expect(alarms).to_contain_text("ALARM sim-")
     expect(alarms).to_contain_text("estop")
+    # Both robots' alarms are in (each comes when the archive has its robot's estop event),
+    # so the one click acknowledges both; clicked after the first alone, the second stays.
+    expect(alarms.locator(".more")).to_be_visible()
     page.click("#alarm-dismiss")
     expect(alarms).to_be_hidden()
 
