@@ -7,9 +7,11 @@ with the ack it gave the first time and does nothing again.
 
 from __future__ import annotations
 
+import re
+from datetime import datetime
 from typing import Annotated, Any, Literal
 
-from pydantic import AwareDatetime, ConfigDict, Field, TypeAdapter
+from pydantic import AwareDatetime, BeforeValidator, ConfigDict, Field, TypeAdapter
 
 from robot_api.common import Identifier, WireModel
 
@@ -93,6 +95,17 @@ class _CommandBase(WireModel):
     """Idempotency key, unique per command the console sends."""
 
 
+_ISO_DATE = re.compile(r"\d{4}-\d{2}-\d{2}")
+
+
+def _iso_text(value: Any) -> Any:
+    """ISO 8601 text, as the schema's ``date-time`` string says (or a datetime, in Python):
+    lax parsing would also read a number, or the text of one, as Unix seconds."""
+    if isinstance(value, datetime) or (isinstance(value, str) and _ISO_DATE.match(value)):
+        return value
+    raise ValueError(f"must be ISO 8601 text such as 2026-12-18T09:00:00Z, got {value!r:.60}")
+
+
 class StartSession(_CommandBase):
     """Start an inspection session: the robot begins tracking the leader."""
 
@@ -107,7 +120,9 @@ class StartSession(_CommandBase):
     """Brake for a zinc coating reading at the splice post nearest every multiple of this
     many metres of road chainage (the same posts on every inspection of a stretch);
     absent: :data:`DEFAULT_COATING_SPACING_M`."""
-    session_date: Annotated[AwareDatetime, Field(strict=False)] | None = None
+    session_date: (
+        Annotated[AwareDatetime, BeforeValidator(_iso_text), Field(strict=False)] | None
+    ) = None
     """Simulated robots only: the day the session is held on. The simulated world has aged
     to it (zinc and steel wear since the scenario's survey) and the session's events,
     records and telemetry carry it (plus the time elapsed); a real robot refuses it. ISO text

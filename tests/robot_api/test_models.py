@@ -370,3 +370,12 @@ def test_a_command_whose_type_is_a_list_names_the_type_field():
 def test_a_speed_out_of_bounds_names_its_limit_in_km_per_hour_not_float_digits(speed, detail):
     command = {"type": "set_params", "command_id": "c1", "params": {"speed_max_mps": speed}}
     assert _describe(lambda: robot_api.parse_command(command)) == detail
+
+
+@pytest.mark.parametrize("value", [0, 1.5, 1e10, "1700000000", "18/12/2026"])
+def test_a_session_date_is_iso_text_never_a_number_read_as_unix_seconds(value):
+    body = {"type": "start_session", "command_id": "c1", "session_id": "s1", "session_date": value}
+    with pytest.raises(ValidationError, match="session_date"):
+        parse_command(json.dumps(body))
+    body["session_date"] = "2026-12-18T09:00:00Z"
+    assert parse_command(json.dumps(body)).session_date == datetime(2026, 12, 18, 9, tzinfo=UTC)
