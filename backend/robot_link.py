@@ -301,18 +301,26 @@ class RobotLink:
         self._publish_link()
         if change.after == "live" and change.before == "connecting":
             return
+        await self._keep_and_publish(
+            f"link:{self._silence_began.isoformat()}:{change.after}",
+            **change.event(self.robot_id),
+        )
+
+    async def _keep_and_publish(self, key: str, **fields: Any) -> None:
+        """Keep a console event about this robot (under ``key``, in its reported session) and
+        publish its frame; one the archive cannot keep is logged, not raised: the archive may
+        be what is failing, and the stream must go on."""
         try:
             frame = await self._archive.console_event(
-                self.robot_id,
-                f"link:{self._silence_began.isoformat()}:{change.after}",
-                **change.event(self.robot_id),
-                session_id=self.reported_session,
+                self.robot_id, key, **fields, session_id=self.reported_session
             )
-        except ArchiveUnavailable as exc:  # the live view still knows
-            log.warning("could not keep the link event of %s: %s", self.robot_id, exc)
+        except ArchiveUnavailable as exc:
+            log.warning(
+                "could not keep the %s event of %s: %s", fields["event"], self.robot_id, exc
+            )
             return
         except Exception:
-            log.exception("could not keep the link event of %s", self.robot_id)
+            log.exception("could not keep the %s event of %s", fields["event"], self.robot_id)
             return
         self._hub.publish(frame)
 
@@ -436,24 +444,17 @@ class RobotLink:
 
     async def _seq_gap(self, gap: SeqGap) -> None:
         skipped = gap.got - gap.expected
-        try:
-            frame = await self._archive.console_event(
-                self.robot_id,
-                f"seq_gap:{gap.boot_id}",
-                event="seq_gap",
-                severity="alarm",
-                message=(
-                    f"{self.robot_id} numbered an envelope {gap.got} where {gap.expected} was next "
-                    f"(boot {gap.boot_id}): {skipped} seq{'s' if skipped > 1 else ''} skipped, "
-                    "which robot API §5.1 forbids; envelopes may be lost on the robot"
-                ),
-                data={"boot_id": gap.boot_id, "expected": gap.expected, "got": gap.got},
-                session_id=self.reported_session,
-            )
-        except ArchiveUnavailable as exc:
-            log.warning("seq gap of %s not kept (%s): %s", self.robot_id, exc, gap)
-            return
-        self._hub.publish(frame)
+        await self._keep_and_publish(
+            f"seq_gap:{gap.boot_id}",
+            event="seq_gap",
+            severity="alarm",
+            message=(
+                f"{self.robot_id} numbered an envelope {gap.got} where {gap.expected} was next "
+                f"(boot {gap.boot_id}): {skipped} seq{'s' if skipped > 1 else ''} skipped, "
+                "which robot API §5.1 forbids; envelopes may be lost on the robot"
+            ),
+            data={"boot_id": gap.boot_id, "expected": gap.expected, "got": gap.got},
+        )
 
     def _on_telemetry(self, envelope: TelemetryEnvelope) -> None:
         # Telemetry is live only, so its boot is the robot's current one; a replayed event
