@@ -9,6 +9,7 @@ import type { ActionAuditRow, ActionOutcome } from "../office-types";
 import { actionFiltersOf } from "./audit-filters";
 import { dateText } from "./condition/strip-query";
 import { EmptyRow, fieldsOf, HeaderRow, usePagedList } from "./paged-list";
+import { TimeSpanInputs } from "./time-span-inputs";
 
 const PAGE = 100;
 /** The actions the console records today; another (a newer backend's) is listed, shown by
@@ -92,13 +93,7 @@ export function ActionAuditPanel() {
           <option value="">{t("actionAudit.anyOutcome")}</option>
           {OUTCOMES.map((o) => <option value={o}>{t(`actionAudit.outcome.${o}`)}</option>)}
         </select>
-        <label>
-          {t("audit.since")} <input name="since" type="datetime-local" step={1} />
-        </label>
-        <label>
-          {t("audit.until")} <input name="until" type="datetime-local" step={1} />
-        </label>
-        <button type="submit">{t("measurements.filter")}</button>
+        <TimeSpanInputs />
       </form>
       {list.error && <p class="error">{list.error}</p>}
       <div class="scroll">

@@ -13,6 +13,7 @@ import { auditFiltersOf } from "./audit-filters";
 import { dateText } from "./condition/strip-query";
 import { defectName, repairName } from "./kind-names";
 import { EmptyRow, fieldsOf, HeaderRow, usePagedList } from "./paged-list";
+import { TimeSpanInputs } from "./time-span-inputs";
 
 const PAGE = 100;
 const ACTIONS: AuditAction[] = ["command", "alarm_acknowledged", "defect_acknowledged", "repair"];
@@ -106,13 +107,7 @@ function ActsPanel() {
           <option value="">{t("audit.anyAction")}</option>
           {ACTIONS.map((a) => <option value={a}>{t(`audit.action.${a}`)}</option>)}
         </select>
-        <label>
-          {t("audit.since")} <input name="since" type="datetime-local" step={1} />
-        </label>
-        <label>
-          {t("audit.until")} <input name="until" type="datetime-local" step={1} />
-        </label>
-        <button type="submit">{t("measurements.filter")}</button>
+        <TimeSpanInputs />
       </form>
       {list.error && <p class="error">{list.error}</p>}
       <div class="scroll">
